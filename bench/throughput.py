@@ -26,12 +26,15 @@ sys.path.insert(0, str(ROOT / "bench"))
 from standing_wave import git_commit  # noqa: E402
 
 
-def once(ranks, h_dx, steps, scheme, dx):
+def once(ranks, h_dx, steps, scheme, dx, extra=()):
+    """(stepping wall time [s], particles) of one run; extra: more KEY=VALUE settings."""
     with tempfile.TemporaryDirectory() as tmp:
         cmd = ["mpirun", "--oversubscribe", "-n", str(ranks), sys.executable, "-m", "pulph",
                "standing_wave", "--set", f"h_dx={h_dx}", "--set", f"scheme={scheme}",
                "--set", f"dx={dx}", "--set", "snapshots=0", "--set", "samples=1000",
                "--steps", str(steps), "--out", tmp]
+        for kv in extra:
+            cmd += ["--set", kv]
         env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
         subprocess.run(cmd, cwd=ROOT, env=env, check=True, capture_output=True)
         with h5py.File(Path(tmp) / "diagnostics.h5") as f:

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pulph.case import SCHEMES, Case, Scheme
+from pulph.case import LATTICES, SCHEMES, Case, Scheme
 from pulph.config import param
 from pulph.reference import dispersion_root, inviscid_omega, linear_ivp
 
@@ -48,7 +48,8 @@ class Params:
     shift_n: float = param(4.0, "-", "anti-clumping exponent n in chi", lo=0.0, hi=10.0)
     u_div_du: bool = param(True, "", "include -u div(du) in momentum")
     viscous: str = param("mc", "", "ULPH viscous form", choices=("mc", "laplacian"))
-    diag_div: bool = param(True, "", "ULPH: diagonal-average M in div u and div du")
+    diag_div: bool = param(False, "", "ULPH: diagonal-average M in div u and div du")
+    lattice: str = param("square", "", "initial particle lattice", choices=LATTICES)
     samples: int = param(40, "1/T", "diagnostic samples per period", lo=1, hi=10000)
     snapshots: float = param(1.0, "T", "snapshot interval in periods; 0 = start and end only",
                              lo=0.0)
@@ -94,7 +95,7 @@ def build(p: Params) -> Case:
                       diag_div=p.diag_div),
         c0=c0, rho0=RHO0, nu=nu, gravity=(0.0, -G), t_end=p.periods * period,
         diag_interval=period / p.samples, snapshot_interval=p.snapshots * period,
-        period=period, reference=reference,
+        period=period, reference=reference, lattice=p.lattice,
         extra={"k": k, "omega": omega, "amplitude": amp,
                "root": dispersion_root(k, p.depth, nu, G)},
     )

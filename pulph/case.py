@@ -28,6 +28,7 @@ SCHEMES = ("delta-plus-sph", "ulph-esdt", "ulph")
 VISCOUS_FORMS = ("mc", "laplacian")
 SIDES = ("left", "right", "bottom", "top")
 KINDS = ("periodic", "slip", "noslip", "open")
+LATTICES = ("square", "hex")
 
 
 @dataclass(frozen=True)
@@ -51,9 +52,11 @@ class Scheme:
     surface_diff: bool = True  # ULPH: difference form of the shifting fluxes near the surface
     strict_inner: bool = False  # ULPH: ESDT shifting only where i and all neighbours are inner
     project_vicinity: bool = False  # ULPH: tangential shifting only in the vicinity
+    vicinity_off: bool = False  # ULPH study switch: no shifting at all in the vicinity
     freeze_free: bool = False  # ULPH study switch: drho/dt = 0 on free-surface particles
     phi_sph: bool = False  # ULPH: SPH kernel-gradient weight in the density diffusion
-    diag_div: bool = True  # ULPH: 2/tr(M) I instead of M^-1 in div u and div du
+    diag_div: bool = False  # ULPH: 2/tr(M) I instead of M^-1 in div u and div du (breaks
+    # the energy pairing with the Eq. 4 pressure gradient; docs/ulph_study.md)
 
     @property
     def is_ulph(self) -> bool:
@@ -89,6 +92,9 @@ class Case:
     reference: Callable | None = None  # t -> reference Em/E0, for the end-of-run table
     params: object = None
     extra: dict = field(default_factory=dict)
+    # initial particle arrangement: "square" (spacing dx) or "hex" (rows alternately
+    # offset by half a spacing, cell area ~ dx^2; stable under pressure at h = 1.35dx)
+    lattice: str = "square"
 
     def validate(self) -> None:
         """Raise ConfigError for an inconsistent case."""
@@ -111,6 +117,8 @@ class Case:
             raise ConfigError("open x sides are not supported; use periodic, slip or noslip")
         if not (self.dx > 0):
             raise ConfigError(f"dx={self.dx} must be > 0")
+        if self.lattice not in LATTICES:
+            raise ConfigError(f"unknown lattice {self.lattice!r}; valid: " + ", ".join(LATTICES))
         if self.hi[0] - self.lo[0] < 4 * self.dx or self.hi[1] - self.lo[1] < 2 * self.dx:
             raise ConfigError(f"dx={self.dx} is too large for the domain")
         if self.c0 <= 0 or self.rho0 <= 0 or self.nu < 0 or self.t_end <= 0:
@@ -120,23 +128,45 @@ class Case:
     def h(self) -> float:
         return self.scheme.h_dx * self.dx
 
+    def lattice_spacing(self) -> tuple[float, float]:
+        """(ax, ay) [m]: column and row spacing of the initial lattice.
+
+        square: (dx, dx), with round(extent / dx) columns and rows. hex: ax ~ dx (2/sqrt 3)^½
+        and ay ~ dx^2 / ax (equilateral triangles of cell area dx^2), rounded so that whole
+        columns fill the x extent and an even number of rows fills the y extent. The cell
+        area ax * ay is the initial particle volume (within 1 % of dx^2 for a domain of 50
+        cells or more).
+        """
+        if self.lattice == "square":
+            return self.dx, self.dx
+        lx, ly = self.hi[0] - self.lo[0], self.hi[1] - self.lo[1]
+        ax = lx / max(4, round(lx / (self.dx * (2.0 / 3.0**0.5) ** 0.5)))
+        ny = max(2, 2 * round(ly * ax / self.dx**2 / 2.0))
+        return ax, ly / ny
+
     def lattice_shape(self) -> tuple[int, int]:
-        nx = int(round((self.hi[0] - self.lo[0]) / self.dx))
-        ny = int(round((self.hi[1] - self.lo[1]) / self.dx))
+        """(nx, ny): columns along x and rows along y of the initial lattice."""
+        ax, ay = self.lattice_spacing()
+        nx = int(round((self.hi[0] - self.lo[0]) / ax))
+        ny = int(round((self.hi[1] - self.lo[1]) / ay))
         return nx, ny
 
     def columns(self, ix: np.ndarray):
         """Lattice points of columns ``ix``: (ids int64, x, y) of the fluid points only.
 
-        ids = ix * ny + iy index the global lattice, so they do not depend on ranks.
+        Column i covers lo[0] + [i, i + 1) ax. ids = ix * ny + iy index the global
+        lattice, so they do not depend on ranks.
         """
         nx, ny = self.lattice_shape()
+        ax, ay = self.lattice_spacing()
         iy = np.arange(ny)
         gx, gy = np.meshgrid(ix, iy, indexing="ij")
-        x = self.lo[0] + (gx.ravel() + 0.5) * self.dx
-        y = self.lo[1] + (gy.ravel() + 0.5) * self.dx
+        gx, gy = gx.ravel(), gy.ravel()
+        off = 0.5 if self.lattice == "square" else 0.25 + 0.5 * (gy % 2)
+        x = self.lo[0] + (gx + off) * ax
+        y = self.lo[1] + (gy + 0.5) * ay
         keep = np.asarray(self.fluid(x, y), dtype=bool)
-        ids = (gx.ravel() * ny + gy.ravel()).astype(np.int64)
+        ids = (gx * ny + gy).astype(np.int64)
         return ids[keep], x[keep], y[keep]
 
 

@@ -48,15 +48,19 @@ def plan_lines(sim) -> list[str]:
     visc = ""
     if sim.mu > 0:
         visc = ", viscous " + (sch.viscous if sch.is_ulph else "mc")
+    reads = [name for name, on in (("grad rho", sch.delta > 0), ("du", sch.shifting)) if on]
+    ex = ("exchange " + ", ".join(reads) + " -> ") if reads else ""
     if sch.is_ulph:
-        body = ("loop moments (M^-1, M' near the surface) -> exchange M^-1 -> loop prepare "
-                "(ULPH grad rho, shifting du" + (", ESDT" if sch.name == "ulph-esdt" else "")
-                + ") -> exchange grad rho, du -> loop rates (continuity, momentum" + visc + ")")
+        once = fs + "loop moments (M^-1, M' near the surface) -> exchange M^-1"
+        body = ("loop prepare (ULPH grad rho, shifting du"
+                + (", ESDT" if sch.name == "ulph-esdt" else "") + ") -> " + ex
+                + "loop rates (continuity, momentum" + visc + ")")
     else:
-        body = ("loop prepare (L-corrected grad rho, shifting du) -> exchange grad rho, du "
-                "-> loop rates (continuity, momentum" + visc + ")")
+        once = fs.rstrip("; ")
+        body = ("loop prepare (L-corrected grad rho, shifting du) -> " + ex
+                + "loop rates (continuity, momentum" + visc + ")")
     lines.append("per RK4 stage (x4): exchange pos/vel/rho -> ghosts -> "
-                 + ("[stage 1] " + fs if fs else "") + body)
+                 + (f"[stage 1 only: {once}] -> " if once else "") + body)
     return lines
 
 

@@ -90,12 +90,13 @@ class Simulation:
         """Balanced slab bounds from per-column particle counts (no rank builds it all)."""
         case, comm = self.case, self.comm
         nx, ny = case.lattice_shape()
+        ax, _ = case.lattice_spacing()
         chunk = np.array_split(np.arange(nx), self.size)[self.rank]
         ids, _, _ = case.columns(chunk)
         local = np.bincount(ids // ny - (chunk[0] if len(chunk) else 0),
                             minlength=len(chunk))[: len(chunk)]
         counts = np.concatenate(comm.allgather(local)).astype(np.int64)
-        edges = case.lo[0] + np.arange(nx + 1) * case.dx
+        edges = case.lo[0] + np.arange(nx + 1) * ax
         self.bounds = balanced_bounds(edges, counts, self.size, case.lo[0], case.hi[0],
                                       self.radius)
         self.slabs = Slabs(comm, case.lo[0], case.hi[0],
@@ -104,7 +105,8 @@ class Simulation:
     def _init_particles(self):
         case = self.case
         nx, _ = case.lattice_shape()
-        xc = case.lo[0] + (np.arange(nx) + 0.5) * case.dx
+        ax, ay = case.lattice_spacing()
+        xc = case.lo[0] + (np.arange(nx) + 0.5) * ax
         blo, bhi = self.slabs.my_bounds
         last = self.rank == self.size - 1
         mine = np.flatnonzero((xc >= blo) & ((xc < bhi) | last))
@@ -116,7 +118,7 @@ class Simulation:
                                     np.broadcast_to(v, x.shape)]).astype(np.float64)
         p = np.broadcast_to(np.asarray(case.pressure(x, y), dtype=np.float64), x.shape)
         self.rho = density(p, case.c0, case.rho0)
-        self.mass = self.rho * case.dx**2
+        self.mass = self.rho * ax * ay  # V_i(0) = cell area
         self.cls_own = np.zeros(len(ids), np.int8)
 
     def _walls(self):
@@ -233,30 +235,52 @@ class Simulation:
         if stage == 0:
             self._classify()
         if self.case.scheme.is_ulph:
-            return self._rates_ulph(vel, umax)
+            return self._rates_ulph(vel, umax, stage)
         return self._rates_deltaplus(vel, umax)
 
-    def _grad_du_mirrors(self):
-        g, rho0, c0 = self.gravity, self.case.rho0, self.case.c0
-        return [lambda ax, v: mirror_density_gradient(ax, g, rho0, c0, v), mirror_vector]
+    def _refresh_grad_du(self):
+        """Halo and ghost rows of <grad rho> and du, each only if the scheme reads it.
 
-    def _rates_ulph(self, vel, umax):
-        """ULPH(-ESDT): moments -> exchange M^-1 -> gradients, shifting -> exchange -> rates."""
+        <grad rho>_j enters only the density diffusion (delta > 0) and du_j only the
+        shifting terms; unread rows stay at the zeros they were allocated with.
+        """
+        loc, sch = self.loc, self.case.scheme
+        g, rho0, c0 = self.gravity, self.case.rho0, self.case.c0
+        arrays, mirrors = [], []
+        if sch.delta > 0:
+            arrays.append(loc.gradrho)
+            mirrors.append(lambda ax, v: mirror_density_gradient(ax, g, rho0, c0, v))
+        if sch.shifting:
+            arrays.append(loc.du)
+            mirrors.append(mirror_vector)
+        if arrays:
+            self._refresh_rows(arrays, mirrors)
+
+    def _rates_ulph(self, vel, umax, stage):
+        """ULPH(-ESDT): moments -> exchange M^-1 -> gradients, shifting -> exchange -> rates.
+
+        M, M' and their inverses are computed once per step, at stage 0, like the
+        classification (numerics.md §2.10): energy consistency only needs the same matrix in
+        the pressure gradient and the divergence, and this saves a loop and an exchange in
+        three of the four stages.
+        """
         case, sch, loc = self.case, self.case.scheme, self.loc
         n = loc.n_own
         esdt = 1 if sch.name == "ulph-esdt" else 0
-        ulph.moments(n, loc.pos, loc.rho, loc.mass, self.nbr_start, self.nbr_index, self.h,
-                     loc.cls, 5.0 / 18.0 * self.h**2, 1 if sch.m_prime else 0, loc.minv,
-                     loc.minv_full, loc.mdiag)
-        # M^-1 of neighbours is read by the pressure gradient and the ESDT pair matrix
-        self._refresh_rows([loc.minv], [ulph.mirror_minv])
+        if stage == 0:
+            ulph.moments(n, loc.pos, loc.rho, loc.mass, self.nbr_start, self.nbr_index,
+                         self.h, loc.cls, 5.0 / 18.0 * self.h**2, 1 if sch.m_prime else 0,
+                         loc.minv, loc.minv_full, loc.mdiag)
+            # M^-1 of neighbours is read by the pressure gradient and the ESDT pair matrix
+            self._refresh_rows([loc.minv], [ulph.mirror_minv])
         ulph.prepare(n, loc.pos, loc.rho, loc.mass, self.nbr_start, self.nbr_index, self.h,
                      case.dx, umax if sch.shifting else 0.0, sch.shift_r, sch.shift_n, esdt,
                      loc.cls, loc.dist_free, loc.minv,
                      loc.minv_full if sch.grad_full else loc.minv, sch.shift_cap,
                      1 if sch.strict_inner else 0, loc.normal,
-                     1 if sch.project_vicinity else 0, loc.gradrho, loc.du)
-        self._refresh_rows([loc.gradrho, loc.du], self._grad_du_mirrors())
+                     2 if sch.vicinity_off else (1 if sch.project_vicinity else 0), loc.gradrho,
+                     loc.du)
+        self._refresh_grad_du()
         drho = np.empty(n)
         acc = np.empty((n, 2))
         ulph.rates(n, loc.pos, loc.vel, loc.rho, loc.mass, loc.du, loc.gradrho, loc.minv,
@@ -277,7 +301,7 @@ class Simulation:
                           self.h, case.dx, umax if sch.shifting else 0.0, sch.shift_r,
                           sch.shift_n, loc.cls, loc.normal, sch.shift_cap, loc.gradrho,
                           loc.du)
-        self._refresh_rows([loc.gradrho, loc.du], self._grad_du_mirrors())
+        self._refresh_grad_du()
         drho = np.empty(n)
         acc = np.empty((n, 2))
         deltaplus.rates(n, loc.pos, loc.vel, loc.rho, loc.mass, loc.du, loc.gradrho,

@@ -113,7 +113,8 @@ def prepare(n_own, pos, rho, mass, start, index, h, dx0, umax, r_shift, n_shift,
     strict_inner : 1 to take the inner (ESDT) branch of Eq. 6 only when i and all its
     neighbours are INNER (the seed's wording; cls must then be valid on every row), 0 when
     i alone is INNER (numerics.md §2.5). normal, project : with project = 1 the shift of
-    vicinity rows keeps only its tangential part (I - n n) du, as in delta-plus-SPH.
+    vicinity rows keeps only its tangential part (I - n n) du, as in delta-plus-SPH; with
+    project = 2 vicinity rows are not shifted at all.
     cap : if > 0, |du| is limited to cap * umax
     (numerics.md §2.8, optional). gradrho, du : float64[n, 2] out.
     """
@@ -172,7 +173,10 @@ def prepare(n_own, pos, rho, mass, start, index, h, dx0, umax, r_shift, n_shift,
             du[i, 1] = 0.0
         else:
             ux, uy = limit(-umax * 2.0 * h * shx, -umax * 2.0 * h * shy, cap * umax)
-            if project and cls[i] == VICINITY:
+            if project == 2 and cls[i] == VICINITY:
+                ux = 0.0
+                uy = 0.0
+            elif project == 1 and cls[i] == VICINITY:
                 nx = normal[i, 0]
                 ny = normal[i, 1]
                 dot = ux * nx + uy * ny

@@ -1,0 +1,126 @@
+"""Where the mechanical energy of a ULPH standing wave goes, term by term (not a test).
+
+    python bench/energy_budget.py [KEY=VALUE ...]
+
+One rank. KEY=VALUE are standing-wave parameters (``dx``, ``h_dx``, ``cfl``, ``periods``,
+``re``, ``lattice``, ``scheme`` = ulph-esdt or ulph) or fields of ``pulph.case.Scheme``
+(``delta``, ``diag_div``, ``project_vicinity``, ``vicinity_off``, ...). Defaults: dx = H/50,
+h = 1.35dx, CFL 1.0, 1 period, inviscid, ulph-esdt.
+
+At stage 1 of every step the ULPH right-hand sides are re-evaluated with one term at a time
+switched on, and the rate of change of Em = Ek + Ep + Ec that each term causes is
+accumulated (times dt) per particle class:
+
+* press/cont: the Eq. 4 pressure force and -rho <div u> (sums to zero when the divergence
+  uses the matrix of the pressure gradient, apart from the walls);
+* diffusion: m p / rho^2 Phi;  viscous: m u . F_v / rho;
+* shift: the Eq. 9 terms in momentum and continuity;  shift-Ep: m g du_y, the potential
+  energy the shifted positions carry.
+
+Each printed row is the running total in units of Em(0), inner/vicinity/free, next to the
+measured Em/E0; the sum matches the measured loss when the flow is smooth (noise that
+alternates faster than a step is sampled once per step).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+
+import numpy as np
+from mpi4py import MPI
+
+from pulph.case import Scheme, build_case
+from pulph.physics import ulph
+from pulph.simulation import Simulation
+
+CASE_KEYS = ("dx", "h_dx", "cfl", "periods", "re", "lattice", "scheme", "eps")
+NAMES = ("press/cont", "diffusion", "viscous", "shift", "shift-Ep")
+
+
+def parse(argv):
+    sets = {"dx": "0.02", "h_dx": "1.35", "cfl": "1.0", "periods": "1", "scheme": "ulph-esdt"}
+    scheme_kw = {}
+    fields = {f.name: f.type for f in dataclasses.fields(Scheme)}
+    for arg in argv:
+        key, _, val = arg.partition("=")
+        if key in CASE_KEYS:
+            sets[key] = val
+        elif key in fields:
+            kind = fields[key]
+            scheme_kw[key] = (val.lower() in ("1", "true", "on") if kind == "bool"
+                              else val if kind == "str" else float(val))
+        else:
+            raise SystemExit(f"unknown key {key!r}; valid: {', '.join(CASE_KEYS + tuple(fields))}")
+    case = build_case("standing_wave", [f"{k}={v}" for k, v in sets.items()])
+    if not case.scheme.is_ulph:
+        raise SystemExit("the budget is for the ULPH schemes: scheme=ulph-esdt or ulph")
+    case.scheme = dataclasses.replace(case.scheme, **scheme_kw)
+    return case
+
+
+def term_powers(sim):
+    """Per-particle power [W/m] of each term at the current stage-1 state."""
+    case, sch, loc = sim.case, sim.case.scheme, sim.loc
+    n = loc.n_own
+    flags = dict(esdt=1 if sch.name == "ulph-esdt" else 0, diag=1 if sch.diag_div else 0)
+
+    def rates(delta, mu, shift):
+        drho, acc = np.empty(n), np.empty((n, 2))
+        ulph.rates(n, loc.pos, loc.vel, loc.rho, loc.mass, loc.du, loc.gradrho, loc.minv,
+                   loc.mdiag, loc.cls, sim.nbr_start, sim.nbr_index, sim.h, case.c0,
+                   case.rho0, delta, mu, 0 if sch.viscous == "mc" else 1, flags["esdt"],
+                   flags["diag"], shift, 1 if sch.u_div_du else 0,
+                   1 if sch.surface_diff else 0, 1 if sch.phi_sph else 0,
+                   1 if sch.freeze_free else 0, drho, acc)
+        return drho, acc
+
+    m, u, rho = loc.mass[:n], loc.vel[:n], loc.rho[:n]
+    w = m * case.c0**2 * (rho - case.rho0) / rho**2  # dEc/drho per particle
+    d0, a0 = rates(0.0, 0.0, 0)
+    d1, _ = rates(sch.delta, 0.0, 0)
+    _, a2 = rates(0.0, sim.mu, 0)
+    d3, a3 = rates(0.0, 0.0, 1 if sch.shifting else 0)
+    ku = lambda a: m * np.einsum("ij,ij->i", u, a)  # noqa: E731
+    return [ku(a0) + w * d0, w * (d1 - d0), ku(a2 - a0), ku(a3 - a0) + w * (d3 - d0),
+            -m * sim.gravity[1] * loc.du[:n, 1]]
+
+
+def main(argv):
+    case = parse(argv)
+    sim = Simulation(case, MPI.COMM_SELF, None)
+    cum = np.zeros((len(NAMES), 3))
+    plain = sim._rates_ulph
+    state = {"audit": False}
+
+    def audited(vel, umax, stage):
+        out = plain(vel, umax, stage)
+        if stage == 0 and state["audit"]:
+            cls = sim.loc.cls[: sim.loc.n_own]
+            for t, p in enumerate(term_powers(sim)):
+                cum[t] += sim.dt * np.bincount(cls, weights=p, minlength=3)[:3]
+        return out
+
+    sim._rates_ulph = audited
+    sim.sample()
+    every = max(1, int(round(case.period / 4 / sim.dt)))
+    print(f"budget in units of Em(0), per class inner/vicinity/free; {case.scheme}")
+    try:
+        while sim.t < case.t_end - 1e-9:
+            state["audit"] = True
+            sim.step()
+            if sim.step_count % every == 0:
+                sim.sample()
+                em = sim.diag.array("mechanical_energy")
+                ek = sim.diag.array("kinetic_energy")
+                terms = " ".join(f"{nm}=" + "/".join(f"{v / em[0]:+.4f}" for v in cum[k])
+                                 for k, nm in enumerate(NAMES))
+                print(f"t/T={sim.t / case.period:.2f} Em/E0={em[-1] / em[0]:.4f} "
+                      f"Ek/E0={ek[-1] / em[0]:.4f} {terms} sum={cum.sum() / em[0]:+.4f}",
+                      flush=True)
+    except Exception as exc:  # the Unstable message says where and when
+        print(f"stopped: {exc}")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
