@@ -8,6 +8,7 @@ unless ``--force``.
 
     python bench/standing_wave.py                 # all six runs (about 40 min here)
     python bench/standing_wave.py --only inviscid-h2.0
+    python bench/standing_wave.py --lattice hex   # the same runs from a hexagonal lattice
 """
 
 from __future__ import annotations
@@ -49,14 +50,15 @@ def git_commit() -> str:
         return "unknown"
 
 
-def run_one(label, re, periods, h_dx, ranks, scheme, dx, force):
-    out = RUNS / f"{scheme}-{label}-n{ranks}-dx{dx:g}"
+def run_one(label, re, periods, h_dx, ranks, scheme, dx, force, lattice="square"):
+    tag = "" if lattice == "square" else f"-{lattice}"
+    out = RUNS / f"{scheme}-{label}-n{ranks}-dx{dx:g}{tag}"
     diag = out / "diagnostics.h5"
     if force or not diag.exists() or not (out / "done").exists():
         cmd = ["mpirun", "--oversubscribe", "-n", str(ranks), sys.executable, "-m", "pulph",
                "standing_wave", "--set", f"re={re}", "--set", f"periods={periods}",
                "--set", f"h_dx={h_dx}", "--set", f"scheme={scheme}", "--set", f"dx={dx}",
-               "--set", "snapshots=0", "--out", str(out)]
+               "--set", f"lattice={lattice}", "--set", "snapshots=0", "--out", str(out)]
         log.info("running %s", " ".join(cmd[4:]))
         env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
         res = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True)
@@ -87,7 +89,8 @@ def run_one(label, re, periods, h_dx, ranks, scheme, dx, force):
     made = out / "commit.txt"
     run_commit = made.read_text().strip() if made.exists() else "unrecorded"
     return {"label": label, "run_commit": run_commit, "scheme": scheme, "re": re,
-            "h_dx": h_dx, "dx": dx, "ranks": ranks, "n_particles": n, "steps": steps,
+            "h_dx": h_dx, "dx": dx, "lattice": lattice, "ranks": ranks, "n_particles": n,
+            "steps": steps,
             "wall_s": wall[-1],
             "ms_per_step": 1e3 * wall[-1] / steps, "particle_steps_per_s": n * steps / wall[-1],
             "periods": rows}
@@ -99,6 +102,7 @@ def main():
     ap.add_argument("--scheme", default="delta-plus-sph")
     ap.add_argument("--dx", type=float, default=0.01)
     ap.add_argument("--only", action="append", help="labels to run (default: all)")
+    ap.add_argument("--lattice", default="square", choices=("square", "hex"))
     ap.add_argument("--force", action="store_true")
     args = ap.parse_args()
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(message)s")
@@ -107,7 +111,7 @@ def main():
         if args.only and label not in args.only:
             continue
         results.append(run_one(label, re, periods, h_dx, args.ranks, args.scheme, args.dx,
-                               args.force))
+                               args.force, args.lattice))
         r = results[-1]
         if "failed" in r:
             log.info("%s FAILED: %s", label, r["failed"])
@@ -116,11 +120,13 @@ def main():
             log.info("%s: Em/E0=%.4f at %.2fT (reference %.4f), %.1f ms/step", label,
                      last["Em_E0"], last["t_T"], last["reference"], r["ms_per_step"])
     name = f"standing_wave_{args.scheme}_n{args.ranks}_dx{args.dx:g}"
+    name += "" if args.lattice == "square" else f"_{args.lattice}"
     data = {"commit": git_commit(), "ranks": args.ranks, "results": results}
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / f"{name}.json").write_text(json.dumps(data, indent=1))
     lines = [f"summarised at commit {data['commit']}, {args.ranks} ranks, scheme {args.scheme}, "
-             f"dx={args.dx}; each run's own commit is in the JSON (run_commit)",
+             f"dx={args.dx}, {args.lattice} lattice; each run's own commit is in the JSON "
+             "(run_commit)",
              "", "| run | t/T | Em/E0 | reference | Em/E0 - ref | ms/step | particle-steps/s |",
              "|---|---|---|---|---|---|---|"]
     for r in results:
