@@ -53,6 +53,8 @@ class Scheme:
     strict_inner: bool = False  # ULPH: ESDT shifting only where i and all neighbours are inner
     project_vicinity: bool = False  # ULPH: tangential shifting only in the vicinity
     vicinity_off: bool = False  # ULPH study switch: no shifting at all in the vicinity
+    surface_normal: bool = False  # vicinity normals from the free-surface neighbours
+    vicinity_full: bool = False  # ULPH study switch: inner formula + projection in vicinity
     freeze_free: bool = False  # ULPH study switch: drho/dt = 0 on free-surface particles
     phi_sph: bool = False  # ULPH: SPH kernel-gradient weight in the density diffusion
     diag_div: bool = False  # ULPH: 2/tr(M) I instead of M^-1 in div u and div du (breaks

@@ -45,6 +45,15 @@ class Unstable(RuntimeError):
     """The run left the range where the scheme is valid."""
 
 
+def _vicinity_mode(sch) -> int:
+    """The ``project`` argument of ulph.prepare for the scheme's vicinity-shift switches."""
+    if sch.vicinity_off:
+        return 2
+    if sch.vicinity_full:
+        return 3
+    return 1 if sch.project_vicinity else 0
+
+
 class Simulation:
     """One run of a case on a communicator (serial = one rank, same code).
 
@@ -223,6 +232,9 @@ class Simulation:
         self._refresh_rows([loc.is_free], [None])
         freesurface.classify(n, loc.pos, self.nbr_start, self.nbr_index, loc.is_free,
                              self.h, loc.cls, loc.dist_free)
+        if self.case.scheme.surface_normal:
+            freesurface.surface_normals(n, loc.pos, self.nbr_start, self.nbr_index,
+                                        loc.is_free, loc.cls, self.h, loc.normal)
         self.cls_own = loc.cls[:n].copy()
         sch = self.case.scheme
         if sch.is_ulph and sch.strict_inner and sch.shifting:
@@ -278,7 +290,7 @@ class Simulation:
                      loc.cls, loc.dist_free, loc.minv,
                      loc.minv_full if sch.grad_full else loc.minv, sch.shift_cap,
                      1 if sch.strict_inner else 0, loc.normal,
-                     2 if sch.vicinity_off else (1 if sch.project_vicinity else 0), loc.gradrho,
+                     _vicinity_mode(sch), loc.gradrho,
                      loc.du)
         self._refresh_grad_du()
         drho = np.empty(n)

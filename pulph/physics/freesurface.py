@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from pulph.jit import kernel, loop, prange
-from pulph.physics.kernel import f_c2
+from pulph.physics.kernel import f_c2, w_c2
 
 INNER = 0
 VICINITY = 1
@@ -137,3 +137,34 @@ def classify(n_own, pos, start, index, is_free, h, cls, dist_free):
                     best = r
         dist_free[i] = best
         cls[i] = VICINITY if best < np.inf else INNER
+
+
+@loop
+def surface_normals(n_own, pos, start, index, is_free, cls, h, normal):
+    """Normal of VICINITY rows from the free-surface particles around them.
+
+    n_i = sum_{j in F} W_ij (r_j - r_i), normalised: on a flat surface the tangential parts
+    cancel pairwise, so it is the surface normal even two rows down, where the colour
+    gradient -L sum grad W V of detect_free_surface is nearly zero and its direction noise.
+    ``is_free`` must be valid on every row; other rows of ``normal`` are left as they are.
+    """
+    rad2 = 2.0 * h
+    for i in prange(n_own):
+        if cls[i] != VICINITY:
+            continue
+        sx = 0.0
+        sy = 0.0
+        for k in range(start[i], start[i + 1]):
+            j = index[k]
+            if is_free[j]:
+                dx = pos[j, 0] - pos[i, 0]
+                dy = pos[j, 1] - pos[i, 1]
+                r = math.sqrt(dx * dx + dy * dy)
+                if r < rad2:
+                    w = w_c2(r, h)
+                    sx += w * dx
+                    sy += w * dy
+        nn = math.sqrt(sx * sx + sy * sy)
+        if nn > 0.0:
+            normal[i, 0] = sx / nn
+            normal[i, 1] = sy / nn

@@ -114,7 +114,9 @@ def prepare(n_own, pos, rho, mass, start, index, h, dx0, umax, r_shift, n_shift,
     neighbours are INNER (the seed's wording; cls must then be valid on every row), 0 when
     i alone is INNER (numerics.md §2.5). normal, project : with project = 1 the shift of
     vicinity rows keeps only its tangential part (I - n n) du, as in delta-plus-SPH; with
-    project = 2 vicinity rows are not shifted at all.
+    project = 2 vicinity rows are not shifted at all; with project = 3 vicinity rows take
+    the inner formula (1 + chi, all neighbours), projected on the tangent (the delta-plus
+    rule with the ULPH weight).
     cap : if > 0, |du| is limited to cap * umax
     (numerics.md §2.8, optional). gradrho, du : float64[n, 2] out.
     """
@@ -159,7 +161,7 @@ def prepare(n_own, pos, rho, mass, start, index, h, dx0, umax, r_shift, n_shift,
             sx += wv * drho * (fxx * dx + fxy * dy)
             sy += wv * drho * (fxy * dx + fyy * dy)
             chi = r_shift * power(w / w_dx, n_shift)
-            if c == INNER:
+            if c == INNER or (project == 3 and c == VICINITY):
                 bxx, bxy, byy = pair_matrix(minv, i, j, esdt)
                 shx += wv * (1.0 + chi) * (bxx * dx + bxy * dy)
                 shy += wv * (1.0 + chi) * (bxy * dx + byy * dy)
@@ -176,7 +178,7 @@ def prepare(n_own, pos, rho, mass, start, index, h, dx0, umax, r_shift, n_shift,
             if project == 2 and cls[i] == VICINITY:
                 ux = 0.0
                 uy = 0.0
-            elif project == 1 and cls[i] == VICINITY:
+            elif project >= 1 and cls[i] == VICINITY:
                 nx = normal[i, 0]
                 ny = normal[i, 1]
                 dot = ux * nx + uy * ny

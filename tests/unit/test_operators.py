@@ -59,6 +59,22 @@ def test_flat_surface_classes(h):
                        depth[inner & (depth > 0) & (depth < 2 * h)])
 
 
+@pytest.mark.parametrize("h", [1.35, 2.0])
+def test_vicinity_normals_from_the_surface_are_exact_on_a_flat_lattice(h):
+    """surface_normals gives (0, 1) on every vicinity row of a flat surface, even where the
+    colour-gradient normal has been perturbed (it is overwritten there)."""
+    pos = half_space_lattice(h, rows=14, cols=15)
+    lam, normal, free, start, index = _detect(pos, h)
+    cls = np.zeros(len(pos), np.int8)
+    dist = np.zeros(len(pos))
+    freesurface.classify(len(pos), pos, start, index, free, h, cls, dist)
+    vic = (cls == freesurface.VICINITY) & (np.abs(pos[:, 0]) <= 3) & (pos[:, 1] > -5)  # top
+    assert vic.sum() == 7 * (int(np.ceil(2 * h)) - 1)  # the rows at depth 1 .. < 2h
+    normal[vic] = [1.0, 0.0]  # a wrong direction to be replaced
+    freesurface.surface_normals(len(pos), pos, start, index, free, cls, h, normal)
+    assert np.allclose(normal[vic], [0.0, 1.0], atol=1e-12)
+
+
 def test_disc_boundary_is_free_surface():
     pos = lattice(31)
     pos = pos[np.hypot(*pos.T) < 12.0]
