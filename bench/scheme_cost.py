@@ -35,7 +35,7 @@ def main():
     ap.add_argument("--steps", type=int, default=200)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--ranks", type=int, default=2)
-    ap.add_argument("--lattice", default="square", choices=("square", "hex"))
+    ap.add_argument("--lattice", default="hex", choices=("square", "hex"))
     args = ap.parse_args()
     walls = {c: [] for c in CONFIGS}
     npart = {}

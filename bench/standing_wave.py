@@ -8,7 +8,7 @@ unless ``--force``.
 
     python bench/standing_wave.py                 # all six runs (about 40 min here)
     python bench/standing_wave.py --only inviscid-h2.0
-    python bench/standing_wave.py --lattice hex   # the same runs from a hexagonal lattice
+    python bench/standing_wave.py --lattice square   # the same runs from a square lattice
 """
 
 from __future__ import annotations
@@ -102,7 +102,7 @@ def main():
     ap.add_argument("--scheme", default="delta-plus-sph")
     ap.add_argument("--dx", type=float, default=0.01)
     ap.add_argument("--only", action="append", help="labels to run (default: all)")
-    ap.add_argument("--lattice", default="square", choices=("square", "hex"))
+    ap.add_argument("--lattice", default="hex", choices=("square", "hex"))
     ap.add_argument("--force", action="store_true")
     args = ap.parse_args()
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(message)s")

@@ -6,7 +6,8 @@ wave at zero elevation (Eq. 10) and hydrostatic pressure (Eq. 11). Reference: th
 linear viscous initial-value problem (numerics.md §5.4); inviscid runs should keep Em = E0.
 
 Run:  mpirun -n 2 python -m pulph standing_wave [--set re=2500] [--set h_dx=1.35]
-Cost: dx = H/100 (20 000 particles), h = 2dx, 5 periods: about 4 200 RK4 steps.
+Cost: dx = H/100 (20 088 particles on the default hex lattice), h = 2dx, 5 periods:
+about 4 200 RK4 steps.
 """
 
 from __future__ import annotations
@@ -49,7 +50,8 @@ class Params:
     u_div_du: bool = param(True, "", "include -u div(du) in momentum")
     viscous: str = param("mc", "", "ULPH viscous form", choices=("mc", "laplacian"))
     diag_div: bool = param(False, "", "ULPH: diagonal-average M in div u and div du")
-    lattice: str = param("square", "", "initial particle lattice", choices=LATTICES)
+    lattice: str = param("hex", "", "initial particle lattice (square is unstable under "
+                         "pressure at h = 1.35dx)", choices=LATTICES)
     samples: int = param(40, "1/T", "diagnostic samples per period", lo=1, hi=10000)
     snapshots: float = param(1.0, "T", "snapshot interval in periods; 0 = start and end only",
                              lo=0.0)

@@ -47,7 +47,7 @@ def test_columns_are_rank_independent():
 
 
 def test_square_is_unchanged():
-    case = build_case("standing_wave", ["dx=0.02"])
+    case = build_case("standing_wave", ["dx=0.02", "lattice=square"])
     assert case.lattice_spacing() == (0.02, 0.02)
     ids, x, y = _all(case)
     assert len(ids) == 100 * 50
