@@ -133,3 +133,44 @@ def test_pressure_and_viscous_pair_forces_conserve_momentum(esdt):
         ulph.rates(n, allpos, 0 * vel, rho, mass, du, grad, minv, mdiag, cls, start, index, h,
                    20.0, 1000.0, 0.1, 0.0, 0, esdt, 1, 1, 1, 1, 0, 0, drho, acc)
         assert abs((vol * drho).sum()) < 1e-12 * (vol * np.abs(drho)).sum()
+
+
+@pytest.mark.parametrize("esdt", [0, 1])
+def test_pressure_work_equals_compression_energy_with_the_same_matrix(esdt):
+    """Energy pairing (docs/ulph_study.md): with <div u> using the M_i^-1 of the Eq. 4
+    pressure gradient, sum m u.a_p = sum V p <div u>, i.e. dEk/dt + dEc/dt = 0 to
+    round-off in a periodic box, also with M' rows. The diagonal average breaks it."""
+    rng = np.random.default_rng(7)
+    nside, h, box = 16, 1.35, 16.0
+    pos = lattice(nside, centred=False) + rng.uniform(-0.15, 0.15, (nside * nside, 2))
+    n = len(pos)
+    shifts = [(sx, sy) for sx in (-box, 0, box) for sy in (-box, 0, box)]
+    shifts.sort(key=lambda s: s != (0, 0))
+    allpos = np.concatenate([pos + s for s in shifts])
+    src = np.tile(np.arange(n), 9)
+    key = (src * 16 + np.repeat(np.arange(9), n)).astype(np.int64)
+    start, index = neighbour_lists(n, allpos, 2 * h, key)
+    rho = (1000.0 * (1 + 0.01 * rng.normal(size=n)))[src]
+    vel = rng.normal(size=(n, 2))[src]
+    mass = np.full(len(allpos), 1000.0)
+    cls = (rng.uniform(size=n) < 0.3).astype(np.int8)[src]  # some rows take M' (Eq. 5)
+    minv, full, mdiag = np.zeros((len(allpos), 3)), np.zeros((len(allpos), 3)), np.ones(n)
+    ulph.moments(n, allpos, rho, mass, start, index, h, cls, 0.5, 1, minv, full, mdiag)
+    minv[n:] = minv[src[n:]]
+    du, grad = np.zeros((len(allpos), 2)), np.zeros((len(allpos), 2))
+    c0, rho0 = 20.0, 1000.0
+    p = c0**2 * (rho[:n] - rho0)
+
+    def residual(diag_div):
+        drho, acc = np.zeros(n), np.zeros((n, 2))
+        ulph.rates(n, allpos, vel, rho, mass, du, grad, minv, mdiag, cls, start, index, h,
+                   c0, rho0, 0.0, 0.0, 0, esdt, diag_div, 0, 0, 0, 0, 0, drho, acc)
+        work = mass[:n] * np.einsum("ij,ij->i", vel[:n], acc)  # dEk/dt per particle
+        comp = mass[:n] * p / rho[:n] ** 2 * drho  # dEc/dt per particle
+        return abs(work.sum() + comp.sum()) / np.abs(work).sum()
+
+    assert residual(0) < 1e-12
+    # control: the diagonal average is not energy-conjugate. Here, with a nearly isotropic
+    # M, the residual is 1.9e-4, eight orders above round-off; in the anisotropic surface
+    # rows of a standing wave it is far larger (docs/ulph_study.md)
+    assert residual(1) > 1e-6
