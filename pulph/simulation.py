@@ -231,10 +231,8 @@ class Simulation:
                                         loc.is_free)
         self._refresh_rows([loc.is_free], [None])
         freesurface.classify(n, loc.pos, self.nbr_start, self.nbr_index, loc.is_free,
-                             self.h, loc.cls, loc.dist_free)
-        if self.case.scheme.surface_normal:
-            freesurface.surface_normals(n, loc.pos, self.nbr_start, self.nbr_index,
-                                        loc.is_free, loc.cls, self.h, loc.normal)
+                             self.h, 1 if self.case.scheme.surface_normal else 0, loc.cls,
+                             loc.dist_free, loc.normal)
         self.cls_own = loc.cls[:n].copy()
         sch = self.case.scheme
         if sch.is_ulph and sch.strict_inner and sch.shifting:

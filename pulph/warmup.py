@@ -32,8 +32,7 @@ def _compile_all() -> None:
     lam, normal, is_free = np.zeros(n), np.zeros((n, 2)), np.zeros(n, np.int8)
     freesurface.detect_free_surface(n, pos, rho, mass, start, index, h, lam, normal, is_free)
     cls, dist = np.zeros(n, np.int8), np.zeros(n)
-    freesurface.classify(n, pos, start, index, is_free, h, cls, dist)
-    freesurface.surface_normals(n, pos, start, index, is_free, cls, h, normal)
+    freesurface.classify(n, pos, start, index, is_free, h, 1, cls, dist, normal)
     gradrho, du = np.zeros((n, 2)), np.zeros((n, 2))
     deltaplus.prepare(n, pos, rho, mass, start, index, h, 0.1, 1.0, 0.2, 4.0, cls, normal,
                       0.0, gradrho, du)

@@ -114,11 +114,16 @@ def detect_free_surface(n_own, pos, rho, mass, start, index, h, lam, normal, is_
 
 
 @loop
-def classify(n_own, pos, start, index, is_free, h, cls, dist_free):
+def classify(n_own, pos, start, index, is_free, h, surface_normal, cls, dist_free, normal):
     """Classes INNER / VICINITY / FREE and l_i for the owned rows.
 
     ``is_free`` must be valid on every row (owned, halo and ghost).
     cls : int8[n] out; dist_free : float64[n] out, l_i [m] (inf if no FREE within 2h).
+    surface_normal : 1 to overwrite ``normal`` (float64[n, 2]) of VICINITY rows with
+    n_i = sum_{j in F} W_ij (r_j - r_i), normalised. On a flat surface the tangential parts
+    cancel pairwise, so it is the surface normal even two rows down, where the colour
+    gradient -L sum grad W V of detect_free_surface is nearly zero and its direction noise.
+    Other rows of ``normal`` are left as they are.
     """
     rad2 = 2.0 * h
     for i in prange(n_own):
@@ -127,31 +132,6 @@ def classify(n_own, pos, start, index, is_free, h, cls, dist_free):
             dist_free[i] = 0.0
             continue
         best = np.inf
-        for k in range(start[i], start[i + 1]):
-            j = index[k]
-            if is_free[j]:
-                dx = pos[j, 0] - pos[i, 0]
-                dy = pos[j, 1] - pos[i, 1]
-                r = math.sqrt(dx * dx + dy * dy)
-                if r < rad2 and r < best:
-                    best = r
-        dist_free[i] = best
-        cls[i] = VICINITY if best < np.inf else INNER
-
-
-@loop
-def surface_normals(n_own, pos, start, index, is_free, cls, h, normal):
-    """Normal of VICINITY rows from the free-surface particles around them.
-
-    n_i = sum_{j in F} W_ij (r_j - r_i), normalised: on a flat surface the tangential parts
-    cancel pairwise, so it is the surface normal even two rows down, where the colour
-    gradient -L sum grad W V of detect_free_surface is nearly zero and its direction noise.
-    ``is_free`` must be valid on every row; other rows of ``normal`` are left as they are.
-    """
-    rad2 = 2.0 * h
-    for i in prange(n_own):
-        if cls[i] != VICINITY:
-            continue
         sx = 0.0
         sy = 0.0
         for k in range(start[i], start[i + 1]):
@@ -161,10 +141,14 @@ def surface_normals(n_own, pos, start, index, is_free, cls, h, normal):
                 dy = pos[j, 1] - pos[i, 1]
                 r = math.sqrt(dx * dx + dy * dy)
                 if r < rad2:
-                    w = w_c2(r, h)
-                    sx += w * dx
-                    sy += w * dy
+                    best = min(best, r)
+                    if surface_normal:
+                        w = w_c2(r, h)
+                        sx += w * dx
+                        sy += w * dy
+        dist_free[i] = best
+        cls[i] = VICINITY if best < np.inf else INNER
         nn = math.sqrt(sx * sx + sy * sy)
-        if nn > 0.0:
+        if surface_normal and nn > 0.0:
             normal[i, 0] = sx / nn
             normal[i, 1] = sy / nn

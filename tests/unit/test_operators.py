@@ -50,7 +50,7 @@ def test_flat_surface_classes(h):
     assert np.all(free[inner & (pos[:, 1] < 0)] == 0)
     cls = np.zeros(len(pos), np.int8)
     dist = np.zeros(len(pos))
-    freesurface.classify(len(pos), pos, start, index, free, h, cls, dist)
+    freesurface.classify(len(pos), pos, start, index, free, h, 0, cls, dist, normal)
     depth = -pos[:, 1]
     assert np.all(cls[inner & (depth == 0)] == freesurface.FREE)
     assert np.all(cls[inner & (depth > 0) & (depth < 2 * h)] == freesurface.VICINITY)
@@ -61,17 +61,17 @@ def test_flat_surface_classes(h):
 
 @pytest.mark.parametrize("h", [1.35, 2.0])
 def test_vicinity_normals_from_the_surface_are_exact_on_a_flat_lattice(h):
-    """surface_normals gives (0, 1) on every vicinity row of a flat surface, even where the
-    colour-gradient normal has been perturbed (it is overwritten there)."""
+    """classify's surface normal gives (0, 1) on every vicinity row of a flat surface, even
+    where the colour-gradient normal was wrong (it is overwritten there)."""
     pos = half_space_lattice(h, rows=14, cols=15)
     lam, normal, free, start, index = _detect(pos, h)
     cls = np.zeros(len(pos), np.int8)
     dist = np.zeros(len(pos))
-    freesurface.classify(len(pos), pos, start, index, free, h, cls, dist)
+    freesurface.classify(len(pos), pos, start, index, free, h, 0, cls, dist, normal)
     vic = (cls == freesurface.VICINITY) & (np.abs(pos[:, 0]) <= 3) & (pos[:, 1] > -5)  # top
     assert vic.sum() == 7 * (int(np.ceil(2 * h)) - 1)  # the rows at depth 1 .. < 2h
     normal[vic] = [1.0, 0.0]  # a wrong direction to be replaced
-    freesurface.surface_normals(len(pos), pos, start, index, free, cls, h, normal)
+    freesurface.classify(len(pos), pos, start, index, free, h, 1, cls, dist, normal)
     assert np.allclose(normal[vic], [0.0, 1.0], atol=1e-12)
 
 
