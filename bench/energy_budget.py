@@ -4,7 +4,7 @@
 
 One rank. KEY=VALUE are standing-wave parameters (``dx``, ``h_dx``, ``cfl``, ``periods``,
 ``re``, ``lattice``, ``scheme`` = ulph-esdt or ulph) or fields of ``pulph.case.Scheme``
-(``delta``, ``diag_div``, ``project_vicinity``, ``vicinity_off``, ...). Defaults: dx = H/50,
+(``delta``, ``diag_div``, ``vicinity_shift``, ``strict_inner``, ...). Defaults: dx = H/50,
 h = 1.35dx, CFL 1.0, 1 period, inviscid, ulph-esdt.
 
 At stage 1 of every step the ULPH right-hand sides are re-evaluated with one term at a time
@@ -31,7 +31,6 @@ import numpy as np
 from mpi4py import MPI
 
 from pulph.case import Scheme, build_case
-from pulph.physics import ulph
 from pulph.simulation import Simulation
 
 CASE_KEYS = ("dx", "h_dx", "cfl", "periods", "re", "lattice", "scheme", "eps")
@@ -63,18 +62,7 @@ def term_powers(sim):
     """Per-particle power [W/m] of each term at the current stage-1 state."""
     case, sch, loc = sim.case, sim.case.scheme, sim.loc
     n = loc.n_own
-    flags = dict(esdt=1 if sch.name == "ulph-esdt" else 0, diag=1 if sch.diag_div else 0)
-
-    def rates(delta, mu, shift):
-        drho, acc = np.empty(n), np.empty((n, 2))
-        ulph.rates(n, loc.pos, loc.vel, loc.rho, loc.mass, loc.du, loc.gradrho, loc.minv,
-                   loc.mdiag, loc.cls, sim.nbr_start, sim.nbr_index, sim.h, case.c0,
-                   case.rho0, delta, mu, 0 if sch.viscous == "mc" else 1, flags["esdt"],
-                   flags["diag"], shift, 1 if sch.u_div_du else 0,
-                   1 if sch.surface_diff else 0, 1 if sch.phi_sph else 0,
-                   1 if sch.freeze_free else 0, drho, acc)
-        return drho, acc
-
+    rates = sim.ulph_rates
     m, u, rho = loc.mass[:n], loc.vel[:n], loc.rho[:n]
     w = m * case.c0**2 * (rho - case.rho0) / rho**2  # dEc/drho per particle
     d0, a0 = rates(0.0, 0.0, 0)

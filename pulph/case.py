@@ -26,6 +26,9 @@ from pulph.config import ConfigError
 CASES_DIR = Path(__file__).resolve().parent.parent / "cases"
 SCHEMES = ("delta-plus-sph", "ulph-esdt", "ulph")
 VISCOUS_FORMS = ("mc", "laplacian")
+# ULPH vicinity shift: "chi" (seed Eq. 6 as printed), "tangent" (projected on the surface
+# tangent, as delta-plus-SPH does), "none" (not shifted), "full" (inner formula, projected)
+VICINITY_SHIFTS = ("chi", "tangent", "none", "full")
 SIDES = ("left", "right", "bottom", "top")
 KINDS = ("periodic", "slip", "noslip", "open")
 LATTICES = ("square", "hex")
@@ -51,10 +54,8 @@ class Scheme:
     grad_full: bool = True  # ULPH: full M^-1 (not M') for <grad rho> in the diffusion
     surface_diff: bool = True  # ULPH: difference form of the shifting fluxes near the surface
     strict_inner: bool = False  # ULPH: ESDT shifting only where i and all neighbours are inner
-    project_vicinity: bool = False  # ULPH: tangential shifting only in the vicinity
-    vicinity_off: bool = False  # ULPH study switch: no shifting at all in the vicinity
+    vicinity_shift: str = "chi"  # ULPH: one of VICINITY_SHIFTS
     surface_normal: bool = False  # vicinity normals from the free-surface neighbours
-    vicinity_full: bool = False  # ULPH study switch: inner formula + projection in vicinity
     freeze_free: bool = False  # ULPH study switch: drho/dt = 0 on free-surface particles
     phi_sph: bool = False  # ULPH: SPH kernel-gradient weight in the density diffusion
     diag_div: bool = False  # ULPH: 2/tr(M) I instead of M^-1 in div u and div du (breaks
@@ -103,6 +104,9 @@ class Case:
         if self.scheme.name not in SCHEMES:
             raise ConfigError(f"unknown scheme {self.scheme.name!r}; valid: "
                               + ", ".join(SCHEMES))
+        if self.scheme.vicinity_shift not in VICINITY_SHIFTS:
+            raise ConfigError(f"unknown vicinity shift {self.scheme.vicinity_shift!r}; valid: "
+                              + ", ".join(VICINITY_SHIFTS))
         if self.scheme.viscous not in VISCOUS_FORMS:
             raise ConfigError(f"unknown viscous form {self.scheme.viscous!r}; valid: "
                               + ", ".join(VISCOUS_FORMS))

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 from mpi4py import MPI
 
-from pulph.case import Case
+from pulph.case import VICINITY_SHIFTS, Case
 from pulph.io.diagnostics import Diagnostics
 from pulph.io.snapshot import write_snapshot
 from pulph.io.xdmf import write_xdmf
@@ -43,15 +43,6 @@ REBALANCE_ABOVE = 1.10  # max/mean particle count that triggers a rebalance
 
 class Unstable(RuntimeError):
     """The run left the range where the scheme is valid."""
-
-
-def _vicinity_mode(sch) -> int:
-    """The ``project`` argument of ulph.prepare for the scheme's vicinity-shift switches."""
-    if sch.vicinity_off:
-        return 2
-    if sch.vicinity_full:
-        return 3
-    return 1 if sch.project_vicinity else 0
 
 
 class Simulation:
@@ -288,19 +279,30 @@ class Simulation:
                      loc.cls, loc.dist_free, loc.minv,
                      loc.minv_full if sch.grad_full else loc.minv, sch.shift_cap,
                      1 if sch.strict_inner else 0, loc.normal,
-                     _vicinity_mode(sch), loc.gradrho,
+                     VICINITY_SHIFTS.index(sch.vicinity_shift), loc.gradrho,
                      loc.du)
         self._refresh_grad_du()
+        drho, acc = self.ulph_rates(sch.delta, self.mu, sch.shifting)
+        acc += self.gravity
+        return vel + loc.du[:n], acc, drho
+
+    def ulph_rates(self, delta, mu, shift_terms):
+        """ULPH continuity and momentum rates (drho/dt [kg/m^3/s] float64[n_own], acceleration
+        without gravity [m/s^2] float64[n_own, 2]) of the current stage, with the density
+        diffusion coefficient, dynamic viscosity and shift terms given; the rest from the
+        scheme. Needs M^-1, <grad rho> and du prepared (as _rates_ulph does)."""
+        case, sch, loc = self.case, self.case.scheme, self.loc
+        n = loc.n_own
         drho = np.empty(n)
         acc = np.empty((n, 2))
         ulph.rates(n, loc.pos, loc.vel, loc.rho, loc.mass, loc.du, loc.gradrho, loc.minv,
                    loc.mdiag, loc.cls, self.nbr_start, self.nbr_index, self.h, case.c0,
-                   case.rho0, sch.delta, self.mu, 0 if sch.viscous == "mc" else 1, esdt,
-                   1 if sch.diag_div else 0, 1 if sch.shifting else 0,
-                   1 if sch.u_div_du else 0, 1 if sch.surface_diff else 0,
-                   1 if sch.phi_sph else 0, 1 if sch.freeze_free else 0, drho, acc)
-        acc += self.gravity
-        return vel + loc.du[:n], acc, drho
+                   case.rho0, delta, mu, 0 if sch.viscous == "mc" else 1,
+                   1 if sch.name == "ulph-esdt" else 0, 1 if sch.diag_div else 0,
+                   1 if shift_terms else 0, 1 if sch.u_div_du else 0,
+                   1 if sch.surface_diff else 0, 1 if sch.phi_sph else 0,
+                   1 if sch.freeze_free else 0, drho, acc)
+        return drho, acc
 
     def _rates_deltaplus(self, vel, umax):
         """delta-plus-SPH: gradients, shifting -> exchange -> rates."""
