@@ -15,7 +15,8 @@ accumulated (times dt) per particle class:
   uses the matrix of the pressure gradient, apart from the walls);
 * diffusion: m p / rho^2 Phi;  viscous: m u . F_v / rho;
 * shift: the Eq. 9 terms in momentum and continuity;  shift-Ep: m g du_y, the potential
-  energy the shifted positions carry.
+  energy the shifted positions carry (with ``mass_flux``, plus what the mass flux itself
+  moves: dm/dt (g y + c0^2 e(rho) + |u|^2/2)).
 
 Each printed row is the running total in units of Em(0), inner/vicinity/free, next to the
 measured Em/E0; the sum matches the measured loss when the flow is smooth (noise that
@@ -65,13 +66,18 @@ def term_powers(sim):
     rates = sim.ulph_rates
     m, u, rho = loc.mass[:n], loc.vel[:n], loc.rho[:n]
     w = m * case.c0**2 * (rho - case.rho0) / rho**2  # dEc/drho per particle
-    d0, a0 = rates(0.0, 0.0, 0)
-    d1, _ = rates(sch.delta, 0.0, 0)
-    _, a2 = rates(0.0, sim.mu, 0)
-    d3, a3 = rates(0.0, 0.0, 1 if sch.shifting else 0)
+    d0, a0, _ = rates(0.0, 0.0, 0)
+    d1, _, _ = rates(sch.delta, 0.0, 0)
+    _, a2, _ = rates(0.0, sim.mu, 0)
+    d3, a3, dm = rates(0.0, 0.0, 1 if sch.shifting else 0)
     ku = lambda a: m * np.einsum("ij,ij->i", u, a)  # noqa: E731
-    return [ku(a0) + w * d0, w * (d1 - d0), ku(a2 - a0), ku(a3 - a0) + w * (d3 - d0),
-            -m * sim.gravity[1] * loc.du[:n, 1]]
+    # with the mass flux, the masses' own rate moves Ep (m g y) and Ec (m c0^2 e(rho))
+    ep = -m * sim.gravity[1] * loc.du[:n, 1]
+    if dm is not None:
+        r = rho / case.rho0
+        ep = ep + dm * (-sim.gravity[1] * loc.pos[:n, 1]
+                        + case.c0**2 * (np.log(r) + 1.0 / r - 1.0) + 0.5 * (u * u).sum(1))
+    return [ku(a0) + w * d0, w * (d1 - d0), ku(a2 - a0), ku(a3 - a0) + w * (d3 - d0), ep]
 
 
 def main(argv):

@@ -81,6 +81,8 @@ class Scheme:
     surface_normal: bool = param(False, "", "vicinity normals from the free-surface neighbours")
     freeze_free: bool = param(False, "", "ULPH study switch: drho/dt = 0 on free-surface rows")
     phi_sph: bool = param(False, "", "ULPH: SPH kernel-gradient weight in the diffusion")
+    mass_flux: bool = param(False, "", "ULPH: ALE mass flux of the shifting, dm/dt = V "
+                            "<div(rho du)> (not in the seed; docs/ulph_study.md Part 5)")
     # 2/tr(M) I instead of M^-1 in div u and div du breaks the energy pairing with the
     # Eq. 4 pressure gradient (docs/ulph_study.md), hence off
     diag_div: bool = param(False, "", "ULPH: diagonal-average M in div u and div du")
@@ -141,6 +143,8 @@ class Case:
         if self.scheme.name not in SCHEMES:
             raise ConfigError(f"unknown scheme {self.scheme.name!r}; valid: "
                               + ", ".join(SCHEMES))
+        if self.scheme.mass_flux and not self.scheme.is_ulph:
+            raise ConfigError("mass_flux is a ULPH option; valid schemes for it: ulph-esdt, ulph")
         if self.scheme.vicinity_shift not in VICINITY_SHIFTS:
             raise ConfigError(f"unknown vicinity shift {self.scheme.vicinity_shift!r}; valid: "
                               + ", ".join(VICINITY_SHIFTS))

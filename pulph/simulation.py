@@ -184,13 +184,21 @@ class Simulation:
         self.nbr_start, self.nbr_index = neighbour_lists(n_own, loc.pos, self.radius, loc.key)
 
     # ------------------------------------------------------------ stage pieces
-    def _refresh_state(self, pos, vel, rho):
-        """Owned stage state into the local rows; halo by exchange; ghosts by mirroring."""
+    def _refresh_state(self, pos, vel, rho, mass=None):
+        """Owned stage state into the local rows; halo by exchange; ghosts by mirroring.
+
+        mass : the stage masses when they evolve (the ULPH mass flux), else None: the masses
+        of _begin_step stand for the whole step.
+        """
         loc, n = self.loc, self.loc.n_own
         loc.pos[:n], loc.vel[:n], loc.rho[:n] = pos, vel, rho
-        recv = self.slabs.exchange(self.plan, np.column_stack([pos, vel, rho]), shift_col0=True)
+        cols = [pos, vel, rho] if mass is None else [pos, vel, rho, mass]
+        recv = self.slabs.exchange(self.plan, np.column_stack(cols), shift_col0=True)
         a, b = n, n + self.plan.n_recv
         loc.pos[a:b], loc.vel[a:b], loc.rho[a:b] = recv[:, 0:2], recv[:, 2:4], recv[:, 4]
+        if mass is not None:
+            loc.mass[:n] = mass
+            loc.mass[a:b] = recv[:, 5]
         case = self.case
         for g in loc.layers:
             s, e = g.first, g.first + len(g.src)
@@ -245,14 +253,15 @@ class Simulation:
             ulph.esdt_rows(n, loc.pos, self.nbr_start, self.nbr_index, self.h, loc.cls,
                            1 if sch.strict_inner else 0, loc.esdt_row)
 
-    def _rates(self, pos, vel, rho, stage, umax):
-        """Right-hand sides (dpos, dvel, drho) of the owned rows at one RK stage."""
-        self._refresh_state(pos, vel, rho)
+    def _rates(self, pos, vel, rho, mass, stage, umax):
+        """Right-hand sides (dpos, dvel, drho, dmass) of the owned rows at one RK stage;
+        dmass is None and mass ignored unless the scheme has the mass flux."""
+        self._refresh_state(pos, vel, rho, mass if self.case.scheme.mass_flux else None)
         if stage == 0:
             self._classify()
         if self.case.scheme.is_ulph:
             return self._rates_ulph(vel, umax, stage)
-        return self._rates_deltaplus(vel, umax)
+        return (*self._rates_deltaplus(vel, umax), None)
 
     def _refresh_grad_du(self):
         """Halo and ghost rows of <grad rho> and du, each only if the scheme reads it.
@@ -301,20 +310,23 @@ class Simulation:
             ulph.velocity_gradient(n, loc.pos, loc.vel, loc.rho, loc.mass, self.nbr_start,
                                    self.nbr_index, self.h, loc.minv_full, loc.gradu)
             self._refresh_rows([loc.gradu], [mirror_velocity_gradient])
-        drho, acc = self.ulph_rates(sch.delta, self.mu, sch.shifting)
+        drho, acc, dmass = self.ulph_rates(sch.delta, self.mu, sch.shifting)
         acc += self.gravity
-        return vel + loc.du[:n], acc, drho
+        return vel + loc.du[:n], acc, drho, dmass
 
     def ulph_rates(self, delta, mu, shift_terms, delta_u=None):
         """ULPH continuity and momentum rates (drho/dt [kg/m^3/s] float64[n_own], acceleration
-        without gravity [m/s^2] float64[n_own, 2]) of the current stage, with the density
-        diffusion coefficient, dynamic viscosity and shift terms given; the rest from the
-        scheme (delta_u None = the scheme's). Needs M^-1, <grad rho>, du and, with the
-        velocity diffusion, <grad u> prepared (as _rates_ulph does)."""
+        without gravity [m/s^2] float64[n_own, 2], and dm/dt [kg/m/s] float64[n_own] with the
+        mass flux, else None) of the current stage, with the density diffusion coefficient,
+        dynamic viscosity and shift terms given; the rest from the scheme (delta_u None = the
+        scheme's). Needs M^-1, <grad rho>, du and, with the velocity diffusion, <grad u>
+        prepared (as _rates_ulph does)."""
         case, sch, loc = self.case, self.case.scheme, self.loc
         n = loc.n_own
         drho = np.empty(n)
         acc = np.empty((n, 2))
+        flux = sch.mass_flux and shift_terms
+        dmass = np.zeros(n)
         ulph.rates(n, loc.pos, loc.vel, loc.rho, loc.mass, loc.du, loc.gradrho, loc.minv,
                    loc.mdiag, loc.cls, self.nbr_start, self.nbr_index, self.h, case.c0,
                    case.rho0, delta, mu, 0 if sch.viscous == "mc" else 1,
@@ -322,8 +334,9 @@ class Simulation:
                    1 if shift_terms else 0, 1 if sch.u_div_du else 0,
                    SHIFT_FLUXES.index(sch.shift_flux), 1 if sch.phi_sph else 0,
                    1 if sch.freeze_free else 0,
-                   sch.delta_u if delta_u is None else delta_u, loc.gradu, drho, acc)
-        return drho, acc
+                   sch.delta_u if delta_u is None else delta_u, loc.gradu,
+                   1 if flux else 0, drho, acc, dmass)
+        return drho, acc, (dmass if sch.mass_flux else None)
 
     def _rates_deltaplus(self, vel, umax):
         """delta-plus-SPH: gradients, shifting -> exchange -> rates."""
@@ -360,20 +373,27 @@ class Simulation:
         umax, _ = self._umax()
         umax = sch.shift_ma * case.c0 if sch.shift_ma > 0 else umax
         dt = self.dt
-        p0, v0, r0 = self.pos.copy(), self.vel.copy(), self.rho.copy()
+        p0, v0, r0, m0 = self.pos.copy(), self.vel.copy(), self.rho.copy(), self.mass.copy()
         acc_p, acc_v, acc_r = np.zeros_like(p0), np.zeros_like(v0), np.zeros_like(r0)
-        p, v, r = p0, v0, r0
+        acc_m = np.zeros_like(m0)
+        p, v, r, m = p0, v0, r0, m0
         for stage, (a_next, w) in enumerate(((0.5, 1.0), (0.5, 2.0), (1.0, 2.0),
                                              (None, 1.0))):
-            kp, kv, kr = self._rates(p, v, r, stage, umax)
+            kp, kv, kr, km = self._rates(p, v, r, m, stage, umax)
             acc_p += w * kp
             acc_v += w * kv
             acc_r += w * kr
+            if km is not None:
+                acc_m += w * km
             if a_next is not None:
                 p, v, r = p0 + a_next * dt * kp, v0 + a_next * dt * kv, r0 + a_next * dt * kr
+                if km is not None:
+                    m = m0 + a_next * dt * km
         self.pos = p0 + dt / 6.0 * acc_p
         self.vel = v0 + dt / 6.0 * acc_v
         self.rho = r0 + dt / 6.0 * acc_r
+        if sch.mass_flux:
+            self.mass = m0 + dt / 6.0 * acc_m
         self.t += dt
         self.step_count += 1
         self._check(p0)
@@ -419,7 +439,8 @@ class Simulation:
         p = pressure(self.rho, self.case.c0, self.case.rho0)
         write_snapshot(self.out_dir / name, self.comm,
                        {"id": self.ids, "position": self.pos, "velocity": self.vel,
-                        "density": self.rho, "pressure": p, "class": self.cls_own},
+                        "density": self.rho, "mass": self.mass, "pressure": p,
+                        "class": self.cls_own},
                        {"time": self.t, "step": self.step_count, "config": self.config_json})
         self.snapshots.append((name, self.t, self.step_count, self.n_total))
         if self.rank == 0:

@@ -8,6 +8,8 @@ id         int64[N]      -      global lattice index of the particle
 position   float64[N,2]  m      x, y
 velocity   float64[N,2]  m/s    u, v
 density    float64[N]    kg/m3  rho
+mass       float64[N]    kg/m   particle mass per metre of span (fixed unless the
+                                ULPH mass flux is on)
 pressure   float64[N]    Pa     p = c0^2 (rho - rho0)
 class      int8[N]       -      0 inner, 1 free-surface vicinity, 2 free surface
 =========  ============  =====  ===========================================
@@ -33,6 +35,7 @@ FIELDS = {
     "position": ("m", "particle position (x, y)"),
     "velocity": ("m/s", "particle velocity (u, v)"),
     "density": ("kg/m^3", "density"),
+    "mass": ("kg/m", "particle mass per metre of span"),
     "pressure": ("Pa", "pressure c0^2 (rho - rho0)"),
     "class": ("1", "0 inner, 1 free-surface vicinity, 2 free surface"),
 }

@@ -33,6 +33,7 @@ def write_xdmf(path, snapshots) -> None:
             for name, kind, dims, nt, prec in (
                 ("velocity", "Vector", f"{n} 2", "Float", 8),
                 ("density", "Scalar", f"{n}", "Float", 8),
+                ("mass", "Scalar", f"{n}", "Float", 8),
                 ("pressure", "Scalar", f"{n}", "Float", 8),
                 ("id", "Scalar", f"{n}", "Int", 8),
                 ("class", "Scalar", f"{n}", "Char", 1),

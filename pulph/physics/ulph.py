@@ -288,8 +288,8 @@ def velocity_gradient(n_own, pos, vel, rho, mass, start, index, h, minv, gradu):
 @loop
 def rates(n_own, pos, vel, rho, mass, du, gradrho, minv, mdiag, cls, start, index, h, c0, rho0,
           delta, mu, visc_form, esdt, diag_div, shift_terms, u_div_du, shift_flux, phi_sph,
-          freeze_free, delta_u, gradu, drho_dt, acc):
-    """Continuity and momentum right-hand sides (Eq. 8) of the owned rows.
+          freeze_free, delta_u, gradu, mass_flux, drho_dt, acc, dm_dt):
+    """Continuity and momentum right-hand sides (Eq. 8) of the owned rows, and the mass flux.
 
     vel, du, gradrho, minv valid on every row; mdiag on owned rows.
     visc_form : 0 Monaghan-Cleary with Mbar, 1 ULPH Laplacian. esdt, diag_div,
@@ -308,6 +308,14 @@ def rates(n_own, pos, vel, rho, mass, du, gradrho, minv, mdiag, cls, start, inde
     a_i += delta_u h c0 sum_j [2 (u_j - u_i) - (G_i + G_j) r_ji] (r.Mbar r)/r^2 W_ij V_j,
     zero for linear velocity fields (G = <grad u>, gradu float64[n, 4] valid on every row
     when delta_u > 0); it damps the noise that the bare Eq. 4 pair lets grow at h = 1.35dx.
+    mass_flux : 1 to fill dm_dt [kg/m/s] float64[n_own] with the ALE mass flux of the
+    shifting (not in the seed; docs/ulph_study.md Part 5),
+    dm_i/dt = V_i sum_j W_ij (rho_j du_j + rho_i du_i) . Mbar_ij r_ji V_j,
+    always with the pair average Mbar = (A_i + A_j)/2, so that every pair exchanges equal
+    and opposite mass and sum_i m_i is conserved to round-off. With fixed masses a shifted
+    particle carries its mass across the fluid (the potential energy sum m g y drifts
+    with the shifting); with this flux the fluid's mass stays where the fluid is, to first
+    order. dm_dt is not written when mass_flux = 0.
     drho_dt : float64[n_own]; acc : float64[n_own, 2]
     (without gravity).
     """
@@ -336,6 +344,7 @@ def rates(n_own, pos, vel, rho, mass, du, gradrho, minv, mdiag, cls, start, inde
         div_u = 0.0
         div_du = 0.0
         div_rdu = 0.0
+        mflux = 0.0
         phi = 0.0
         ax = 0.0
         ay = 0.0
@@ -399,6 +408,12 @@ def rates(n_own, pos, vel, rho, mass, du, gradrho, minv, mdiag, cls, start, inde
                 div_rdu += rho[j] * dg_j + sgn * rhoi * dg_i
                 ax += ujx * dg_j + sgn * uix * dg_i
                 ay += ujy * dg_j + sgn * uiy * dg_i
+                if mass_flux:
+                    if not esdt:  # the flux needs the symmetric pair matrix
+                        bxx, bxy, byy = pair_matrix(minv, i, j, 1)
+                        gx = wv * (bxx * dx + bxy * dy)
+                        gy = wv * (bxy * dx + byy * dy)
+                    mflux += rho[j] * (djx * gx + djy * gy) + rhoi * (dix * gx + diy * gy)
         if mu > 0.0 and visc_form == 1:
             # 2d / tr(M_i) with d = 2 and tr = 2 mdiag
             ax += nu * 2.0 / mdiag[i] * lap_x
@@ -411,6 +426,8 @@ def rates(n_own, pos, vel, rho, mass, du, gradrho, minv, mdiag, cls, start, inde
             drho_dt[i] = 0.0
         acc[i, 0] = ax
         acc[i, 1] = ay
+        if mass_flux:
+            dm_dt[i] = mass[i] / rhoi * mflux
 
 
 def mirror_minv(axis, minv):

@@ -16,7 +16,7 @@ def _local(rank, size):
     ids = np.arange(first, first + n, dtype=np.int64)[::-1].copy()
     pos = np.column_stack([ids * 0.5, ids * -0.25]).astype(float)
     return {"id": ids, "position": pos, "velocity": pos * 2, "density": 1000.0 + ids,
-            "pressure": ids * 10.0, "class": (ids % 3).astype(np.int8)}
+            "mass": 0.1 + ids, "pressure": ids * 10.0, "class": (ids % 3).astype(np.int8)}
 
 
 @pytest.mark.mpi(min_size=2)

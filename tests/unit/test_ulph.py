@@ -13,6 +13,7 @@ from pulph.simulation import Simulation
 from tests.support import lattice
 
 ZG = np.zeros((1, 4))  # <grad u>, unread when the velocity diffusion is off
+DM = np.zeros(1)  # dm/dt, unwritten when the mass flux is off
 
 
 def _prepared(scheme="ulph-esdt", seed=0, amp=0.2, field=None):
@@ -100,12 +101,12 @@ def test_esdt_pair_matrix_is_symmetric_in_i_and_j():
     assert ulph.pair_matrix(minv, 1, 2, 0) == tuple(minv[1])
 
 
-def _periodic_box(seed):
-    """A perturbed 16 x 16 lattice (h = 1.35) with its 8 periodic images, the owned rows
-    first: (rng, n, h, allpos, src, start, index)."""
+def _periodic_box(seed, amp=0.15):
+    """A 16 x 16 lattice (h = 1.35) perturbed by up to amp spacings, with its 8 periodic
+    images, the owned rows first: (rng, n, h, allpos, src, start, index)."""
     rng = np.random.default_rng(seed)
     nside, h, box = 16, 1.35, 16.0
-    pos = lattice(nside, centred=False) + rng.uniform(-0.15, 0.15, (nside * nside, 2))
+    pos = lattice(nside, centred=False) + rng.uniform(-amp, amp, (nside * nside, 2))
     n = len(pos)
     shifts = [(sx, sy) for sx in (-box, 0, box) for sy in (-box, 0, box)]
     shifts.sort(key=lambda s: s != (0, 0))
@@ -132,13 +133,15 @@ def test_pressure_and_viscous_pair_forces_conserve_momentum(esdt):
     du, grad = np.zeros((len(allpos), 2)), rng.normal(size=(n, 2))[src]
     drho, acc = np.zeros(n), np.zeros((n, 2))
     ulph.rates(n, allpos, vel, rho, mass, du, grad, minv, mdiag, cls, start, index, h, 20.0,
-               1000.0, 0.1, 0.1 if esdt else 0.0, 0, esdt, 1, 1, 1, 1, 0, 0, 0.0, ZG, drho, acc)
+               1000.0, 0.1, 0.1 if esdt else 0.0, 0, esdt, 1, 1, 1, 1, 0, 0, 0.0, ZG, 0, drho,
+               acc, DM)
     vol = mass[:n] / rho[:n]
     momentum_rate = (mass[:n, None] * acc).sum(axis=0)
     assert np.abs(momentum_rate).max() < 1e-12 * (mass[:n, None] * np.abs(acc)).sum()
     if esdt:  # ESDT makes the diffusion pair term antisymmetric too: sum V_i Phi_i = 0
         ulph.rates(n, allpos, 0 * vel, rho, mass, du, grad, minv, mdiag, cls, start, index, h,
-                   20.0, 1000.0, 0.1, 0.0, 0, esdt, 1, 1, 1, 1, 0, 0, 0.0, ZG, drho, acc)
+                   20.0, 1000.0, 0.1, 0.0, 0, esdt, 1, 1, 1, 1, 0, 0, 0.0, ZG, 0, drho, acc,
+                   DM)
         assert abs((vol * drho).sum()) < 1e-12 * (vol * np.abs(drho)).sum()
 
 
@@ -163,7 +166,8 @@ def test_pressure_work_equals_compression_energy_with_the_same_matrix(esdt, m_is
     def residual(diag_div):
         drho, acc = np.zeros(n), np.zeros((n, 2))
         ulph.rates(n, allpos, vel, rho, mass, du, grad, minv, mdiag, cls, start, index, h,
-                   c0, rho0, 0.0, 0.0, 0, esdt, diag_div, 0, 0, 0, 0, 0, 0.0, ZG, drho, acc)
+                   c0, rho0, 0.0, 0.0, 0, esdt, diag_div, 0, 0, 0, 0, 0, 0.0, ZG, 0, drho,
+                   acc, DM)
         work = mass[:n] * np.einsum("ij,ij->i", vel[:n], acc)  # dEk/dt per particle
         comp = mass[:n] * p / rho[:n] ** 2 * drho  # dEc/dt per particle
         return abs(work.sum() + comp.sum()) / np.abs(work).sum()
@@ -246,8 +250,8 @@ def test_difference_form_shift_fluxes_vanish_for_a_uniform_state():
         for shift_terms in (0, 1):
             drho, acc = np.zeros(n), np.zeros((n, 2))
             ulph.rates(n, allpos, vel, rho, mass, du, grad, minv, mdiag, cls, start, index,
-                       h, 20.0, 1000.0, 0.0, 0.0, 0, 0, 0, shift_terms, 1, form, 0, 0, 0.0, ZG,
-                       drho, acc)
+                       h, 20.0, 1000.0, 0.0, 0.0, 0, 0, 0, shift_terms, 1, form, 0, 0, 0.0, ZG, 0,
+                       drho, acc, DM)
             out.append((drho, acc))
         return out[1][0] - out[0][0], out[1][1] - out[0][1]
 
@@ -279,8 +283,8 @@ def test_velocity_diffusion_ignores_linear_fields_and_damps_noise(esdt):
         for delta_u in (0.0, 0.1):
             drho, acc = np.zeros(n), np.zeros((n, 2))
             ulph.rates(n, allpos, vel, rho, mass, du, grad, minv, mdiag, cls, start, index, h,
-                       20.0, 1000.0, 0.0, 0.0, 0, esdt, 0, 0, 0, 0, 0, 0, delta_u, gradu,
-                       drho, acc)
+                       20.0, 1000.0, 0.0, 0.0, 0, esdt, 0, 0, 0, 0, 0, 0, delta_u, gradu, 0,
+                       drho, acc, DM)
             out.append(acc)
         return out[1] - out[0]
 
@@ -297,3 +301,40 @@ def test_velocity_diffusion_ignores_linear_fields_and_damps_noise(esdt):
     if esdt:  # the symmetric pair matrix makes the pair force antisymmetric
         assert np.abs((mass[:n, None] * a).sum(axis=0)).max() < 1e-10 * np.abs(
             mass[:n, None] * a).sum()
+
+
+@pytest.mark.parametrize("esdt", [0, 1])
+def test_mass_flux_conserves_mass_and_is_the_divergence_of_rho_du(esdt):
+    """The ALE mass flux (mass_flux, docs/ulph_study.md Part 5): every pair exchanges equal
+    and opposite mass, so sum dm/dt = 0 to round-off for any du on a perturbed lattice; and
+    on a regular lattice, where all M are equal and sum W M^-1 r V = 0, it is V rho div(du)
+    exactly for a linear du."""
+    def flux(amp, du_of):
+        rng, n, h, allpos, src, start, index = _periodic_box(10, amp)
+        m = len(allpos)
+        rho, mass = np.full(m, 1000.0), np.full(m, 1000.0)
+        if amp:  # uneven volumes too
+            rho = (1000.0 * (1 + 0.01 * rng.normal(size=n)))[src]
+            mass = (1000.0 * (1 + 0.05 * rng.uniform(size=n)))[src]
+        cls = np.zeros(m, np.int8)
+        minv, full, mdiag = np.zeros((m, 3)), np.zeros((m, 3)), np.ones(n)
+        ulph.moments(n, allpos, rho, mass, start, index, h, cls, 0.5, 1, 0.5, minv, full,
+                     mdiag)
+        minv[n:] = minv[src[n:]]
+        du = du_of(rng, allpos, src, n)
+        drho, acc, dm = np.zeros(n), np.zeros((n, 2)), np.full(n, np.nan)
+        ulph.rates(n, allpos, 0 * du, rho, mass, du, np.zeros((m, 2)), minv, mdiag, cls,
+                   start, index, h, 20.0, 1000.0, 0.0, 0.0, 0, esdt, 0, 1, 1, 2, 0, 0, 0.0, ZG,
+                   1, drho, acc, dm)
+        return n, h, allpos, mass[:n] / rho[:n], rho[:n], dm
+
+    n, h, allpos, vol, rho, dm = flux(0.15, lambda rng, p, src, n: rng.normal(
+        scale=0.01, size=(n, 2))[src])
+    assert np.all(np.isfinite(dm)) and np.abs(dm).max() > 1e-3
+    assert abs(dm.sum()) < 1e-12 * np.abs(dm).sum()
+    n, h, allpos, vol, rho, dm = flux(0.0, lambda rng, p, src, n: np.column_stack(
+        [0.01 + 0.003 * p[:, 0] - 0.002 * p[:, 1], -0.02 + 0.001 * p[:, 0] + 0.004 * p[:, 1]]))
+    p = allpos[:n]
+    inner = np.all((p > 4 * h) & (p < 16.0 - 4 * h), axis=1)
+    assert inner.sum() > 20
+    assert np.abs(dm[inner] - vol[inner] * rho[inner] * 0.007).max() < 1e-10 * 7.0
