@@ -34,9 +34,9 @@ VICINITY_SHIFTS = ("chi", "tangent", "none", "full")
 # and vicinity rows, "diff" = difference form on every row
 SHIFT_FLUXES = ("sum", "surface", "diff")
 # per-scheme defaults of the options that differ (Scheme.make)
-SCHEME_DEFAULTS = {"delta-plus-sph": {"cfl": 1.5, "shift_n": 4.0},
-                   "ulph-esdt": {"cfl": 1.0, "shift_n": 0.4},
-                   "ulph": {"cfl": 1.0, "shift_n": 0.4}}
+SCHEME_DEFAULTS = {"delta-plus-sph": {"cfl": 1.5, "shift_n": 4.0, "mass_flux": False},
+                   "ulph-esdt": {"cfl": 1.0, "shift_n": 0.4, "mass_flux": True},
+                   "ulph": {"cfl": 1.0, "shift_n": 0.4, "mass_flux": True}}
 SIDES = ("left", "right", "bottom", "top")
 KINDS = ("periodic", "slip", "noslip", "open")
 LATTICES = ("square", "hex")
@@ -94,9 +94,12 @@ class Scheme:
         Measured defaults (docs/ulph_study.md): delta-plus-SPH CFL 1.5 and n = 4 (Sun et
         al. 2019); the ULPH schemes CFL 1.0 (their free-surface rows, with M^-1 about twice
         the interior value, go unstable at 1.5) and n = 0.4 as the seed's Eq. 7 prints it
-        (n = 4 is unstable at h = 1.35dx, dx = H/100).
+        (n = 4 is unstable at h = 1.35dx, dx = H/100), with the mass flux of the shifting
+        (Part 5: without it the shifted particles carry their mass across the fluid, and Em
+        drifts by 0.003 E0 per period at Re = 2500).
         """
         d = SCHEME_DEFAULTS.get(name, SCHEME_DEFAULTS["delta-plus-sph"])
+        kw.setdefault("mass_flux", d["mass_flux"])
         return cls(name=name, cfl=cfl if cfl > 0 else d["cfl"],
                    shift_n=shift_n if shift_n >= 0 else d["shift_n"], **kw)
 
@@ -144,7 +147,8 @@ class Case:
             raise ConfigError(f"unknown scheme {self.scheme.name!r}; valid: "
                               + ", ".join(SCHEMES))
         if self.scheme.mass_flux and not self.scheme.is_ulph:
-            raise ConfigError("mass_flux is a ULPH option; valid schemes for it: ulph-esdt, ulph")
+            raise ConfigError(f"mass_flux is a ULPH option, not one of {self.scheme.name}; valid: "
+                              "mass_flux=0, or scheme ulph-esdt or ulph")
         if self.scheme.vicinity_shift not in VICINITY_SHIFTS:
             raise ConfigError(f"unknown vicinity shift {self.scheme.vicinity_shift!r}; valid: "
                               + ", ".join(VICINITY_SHIFTS))

@@ -42,7 +42,8 @@ def plan_lines(sim) -> list[str]:
         lines.insert(2, f"ULPH options: m_iso={sch.m_iso:g}, m_prime={sch.m_prime}, "
                         f"strict_inner={sch.strict_inner}, "
                         f"vicinity_shift={sch.vicinity_shift}, shift_flux={sch.shift_flux}, "
-                        f"diag_div={sch.diag_div}, u_div_du={sch.u_div_du}")
+                        f"diag_div={sch.diag_div}, u_div_du={sch.u_div_du}, "
+                        f"mass_flux={sch.mass_flux}, delta_u={sch.delta_u:g}")
     for r in range(sim.size):
         lines.append(f"  rank {r}: x in [{sim.bounds[r]:.4f}, {sim.bounds[r + 1]:.4f}) m, "
                      f"{counts[r]} particles")
@@ -62,14 +63,17 @@ def plan_lines(sim) -> list[str]:
                                                         else "")
                 + (f", isotropic blend {sch.m_iso:g}" if sch.m_iso > 0 else "")
                 + ") -> exchange M^-1")
+        gu = ("loop velocity gradient -> exchange grad u -> " if sch.delta_u > 0 else "")
         body = ("loop prepare (ULPH grad rho, shifting du"
-                + (", ESDT" if sch.name == "ulph-esdt" else "") + ") -> " + ex
-                + "loop rates (continuity, momentum" + visc + ")")
+                + (", ESDT" if sch.name == "ulph-esdt" else "") + ") -> " + ex + gu
+                + "loop rates (continuity, momentum" + visc
+                + (", mass flux" if sim.evolve_mass else "") + ")")
     else:
         once = fs.rstrip("; ")
         body = ("loop prepare (L-corrected grad rho, shifting du) -> " + ex
                 + "loop rates (continuity, momentum" + visc + ")")
-    lines.append("per RK4 stage (x4): exchange pos/vel/rho -> ghosts -> "
+    state = "pos/vel/rho/mass" if sim.evolve_mass else "pos/vel/rho"
+    lines.append(f"per RK4 stage (x4): exchange {state} -> ghosts -> "
                  + (f"[stage 1 only: {once}] -> " if once else "") + body)
     return lines
 

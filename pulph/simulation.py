@@ -70,6 +70,8 @@ class Simulation:
         self.mu = case.rho0 * case.nu
         self.dt = time_step(sch.cfl, self.h, case.c0, case.nu, float(np.hypot(*case.gravity)))
         self.has_free_surface = sch.free_surface and case.boundaries["top"] == "open"
+        # particle masses evolve only with the ULPH mass flux, which only shifting drives
+        self.evolve_mass = sch.mass_flux and sch.shifting
         self.t = 0.0
         self.step_count = 0
         self.wall = 0.0
@@ -199,6 +201,9 @@ class Simulation:
         if mass is not None:
             loc.mass[:n] = mass
             loc.mass[a:b] = recv[:, 5]
+            loc.rho_src[:b] = loc.rho[:b]
+            for g in loc.layers:
+                loc.rho_src[g.first:g.first + len(g.src)] = loc.rho_src[g.src]
         case = self.case
         for g in loc.layers:
             s, e = g.first, g.first + len(g.src)
@@ -256,7 +261,7 @@ class Simulation:
     def _rates(self, pos, vel, rho, mass, stage, umax):
         """Right-hand sides (dpos, dvel, drho, dmass) of the owned rows at one RK stage;
         dmass is None and mass ignored unless the scheme has the mass flux."""
-        self._refresh_state(pos, vel, rho, mass if self.case.scheme.mass_flux else None)
+        self._refresh_state(pos, vel, rho, mass if self.evolve_mass else None)
         if stage == 0:
             self._classify()
         if self.case.scheme.is_ulph:
@@ -325,7 +330,7 @@ class Simulation:
         n = loc.n_own
         drho = np.empty(n)
         acc = np.empty((n, 2))
-        flux = sch.mass_flux and shift_terms
+        flux = self.evolve_mass and shift_terms
         dmass = np.zeros(n)
         ulph.rates(n, loc.pos, loc.vel, loc.rho, loc.mass, loc.du, loc.gradrho, loc.minv,
                    loc.mdiag, loc.cls, self.nbr_start, self.nbr_index, self.h, case.c0,
@@ -335,8 +340,8 @@ class Simulation:
                    SHIFT_FLUXES.index(sch.shift_flux), 1 if sch.phi_sph else 0,
                    1 if sch.freeze_free else 0,
                    sch.delta_u if delta_u is None else delta_u, loc.gradu,
-                   1 if flux else 0, drho, acc, dmass)
-        return drho, acc, (dmass if sch.mass_flux else None)
+                   1 if flux else 0, loc.rho_src, drho, acc, dmass)
+        return drho, acc, (dmass if self.evolve_mass else None)
 
     def _rates_deltaplus(self, vel, umax):
         """delta-plus-SPH: gradients, shifting -> exchange -> rates."""
@@ -392,7 +397,7 @@ class Simulation:
         self.pos = p0 + dt / 6.0 * acc_p
         self.vel = v0 + dt / 6.0 * acc_v
         self.rho = r0 + dt / 6.0 * acc_r
-        if sch.mass_flux:
+        if self.evolve_mass:
             self.mass = m0 + dt / 6.0 * acc_m
         self.t += dt
         self.step_count += 1
@@ -501,10 +506,11 @@ class Simulation:
 
     def gather(self):
         """Collective: all particles on every rank, sorted by id (for tests)."""
-        parts = self.comm.allgather((self.ids, self.pos, self.vel, self.rho))
+        parts = self.comm.allgather((self.ids, self.pos, self.vel, self.rho, self.mass))
         ids = np.concatenate([p[0] for p in parts])
         order = np.argsort(ids)
         return {"id": ids[order],
                 "pos": np.concatenate([p[1] for p in parts])[order],
                 "vel": np.concatenate([p[2] for p in parts])[order],
-                "rho": np.concatenate([p[3] for p in parts])[order]}
+                "rho": np.concatenate([p[3] for p in parts])[order],
+                "mass": np.concatenate([p[4] for p in parts])[order]}

@@ -49,6 +49,10 @@ class Local:
     mdiag: np.ndarray  # float64[n] mean diagonal of M [m^2]
     gradu: np.ndarray  # float64[n, 4] ULPH velocity gradient (du/dx, du/dy, dv/dx, dv/dy) [1/s]
     esdt_row: np.ndarray  # int8[n] 1 where the ESDT (inner) branch of Eq. 6 applies
+    # float64[n] [kg/m^3] density of the particle a row stands for: rho on owned and halo
+    # rows, the source's rho (without the hydrostatic correction) on ghosts; read by the
+    # mass flux, whose pair through a mirror wall is then exactly antisymmetric
+    rho_src: np.ndarray
     layers: list[GhostLayer] = field(default_factory=list)
 
     @property
@@ -63,4 +67,4 @@ class Local:
                    z2(), z2(), np.ones(n), np.zeros(n), z2(), z2(), z2(), np.zeros(n),
                    np.zeros(n, np.int8), np.zeros(n, np.int8), np.full(n, np.inf),
                    np.zeros((n, 3)), np.zeros((n, 3)), np.ones(n), np.zeros((n, 4)),
-                   np.zeros(n, np.int8))
+                   np.zeros(n, np.int8), np.ones(n))

@@ -51,8 +51,8 @@ def _compile_all() -> None:
     gradu = np.zeros((n, 4))
     ulph.velocity_gradient(n, pos, vel, rho, mass, start, index, h, minv, gradu)
     ulph.rates(n, pos, vel, rho, mass, du, gradrho, minv, mdiag, cls, start, index, h, 10.0,
-               1000.0, 0.1, 1.0, 0, 1, 1, 1, 1, 1, 0, 0, 0.1, gradu, 1, drho, acc,
-               np.zeros(n))
+               1000.0, 0.1, 1.0, 0, 1, 1, 1, 1, 1, 0, 0, 0.1, gradu, 1, rho, drho,
+               acc, np.zeros(n))
 
 
 def warm_up(comm) -> float:

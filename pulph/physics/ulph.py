@@ -288,7 +288,7 @@ def velocity_gradient(n_own, pos, vel, rho, mass, start, index, h, minv, gradu):
 @loop
 def rates(n_own, pos, vel, rho, mass, du, gradrho, minv, mdiag, cls, start, index, h, c0, rho0,
           delta, mu, visc_form, esdt, diag_div, shift_terms, u_div_du, shift_flux, phi_sph,
-          freeze_free, delta_u, gradu, mass_flux, drho_dt, acc, dm_dt):
+          freeze_free, delta_u, gradu, mass_flux, rho_src, drho_dt, acc, dm_dt):
     """Continuity and momentum right-hand sides (Eq. 8) of the owned rows, and the mass flux.
 
     vel, du, gradrho, minv valid on every row; mdiag on owned rows.
@@ -311,11 +311,12 @@ def rates(n_own, pos, vel, rho, mass, du, gradrho, minv, mdiag, cls, start, inde
     mass_flux : 1 to fill dm_dt [kg/m/s] float64[n_own] with the ALE mass flux of the
     shifting (not in the seed; docs/ulph_study.md Part 5),
     dm_i/dt = V_i sum_j W_ij (rho_j du_j + rho_i du_i) . Mbar_ij r_ji V_j,
-    always with the pair average Mbar = (A_i + A_j)/2, so that every pair exchanges equal
-    and opposite mass and sum_i m_i is conserved to round-off. With fixed masses a shifted
-    particle carries its mass across the fluid (the potential energy sum m g y drifts
-    with the shifting); with this flux the fluid's mass stays where the fluid is, to first
-    order. dm_dt is not written when mass_flux = 0.
+    always with the pair average Mbar = (A_i + A_j)/2 and with rho = rho_src float64[n]
+    (ghosts: their source's density), so that every pair, also through a mirror wall,
+    exchanges equal and opposite mass and sum_i m_i is conserved to round-off. With fixed
+    masses a shifted particle carries its mass across the fluid (the potential energy
+    sum m g y drifts with the shifting); with this flux the fluid's mass stays where the
+    fluid is, to first order. dm_dt is not written when mass_flux = 0.
     drho_dt : float64[n_own]; acc : float64[n_own, 2]
     (without gravity).
     """
@@ -413,7 +414,8 @@ def rates(n_own, pos, vel, rho, mass, du, gradrho, minv, mdiag, cls, start, inde
                         bxx, bxy, byy = pair_matrix(minv, i, j, 1)
                         gx = wv * (bxx * dx + bxy * dy)
                         gy = wv * (bxy * dx + byy * dy)
-                    mflux += rho[j] * (djx * gx + djy * gy) + rhoi * (dix * gx + diy * gy)
+                    mflux += (rho_src[j] * (djx * gx + djy * gy)
+                              + rho_src[i] * (dix * gx + diy * gy))
         if mu > 0.0 and visc_form == 1:
             # 2d / tr(M_i) with d = 2 and tr = 2 mdiag
             ax += nu * 2.0 / mdiag[i] * lap_x

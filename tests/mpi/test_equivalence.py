@@ -14,6 +14,7 @@ SCHEMES = [["scheme=delta-plus-sph"], ["scheme=ulph-esdt", "h_dx=1.35"]]
 def _run(comm, extra):
     case = build_case("standing_wave", ["dx=0.02", "periods=10", *extra])  # dx = H/50
     sim = Simulation(case, comm, None)
+    sim.mass_at_start = sim.gather()["mass"]
     sim.diag_every = 10
     sim.run(STEPS)
     return sim, sim.gather()
@@ -29,7 +30,7 @@ def test_parallel_matches_serial_by_id(extra):
         ser, sg = _run(MPI.COMM_SELF, extra)
         if not np.array_equal(pg["id"], sg["id"]):
             verdict = "particle ids differ"
-        for name in ("pos", "vel", "rho"):
+        for name in ("pos", "vel", "rho", "mass"):  # masses evolve with the ULPH mass flux
             scale = np.abs(sg[name]).max()
             err = np.abs(pg[name] - sg[name]).max() / scale
             if err > 1e-9:
@@ -40,6 +41,12 @@ def test_parallel_matches_serial_by_id(extra):
             err = np.abs(a - b).max() / np.abs(b).max()
             if len(a) != len(b) or err > 1e-9:
                 verdict += f" {name} differs by {err:.3g}"
+        if par.evolve_mass:  # the ULPH mass flux moves mass between particles, conserving it
+            m0 = par.mass_at_start
+            moved = np.abs(pg["mass"] - m0).max() / m0.max()
+            drift = abs(pg["mass"].sum() - m0.sum()) / m0.sum()
+            if not (moved > 1e-9 and drift < 1e-13):
+                verdict += f" mass flux: moved {moved:.3g}, total drift {drift:.3g}"
     verdict = world.bcast(verdict, root=0)
     assert verdict == ""
 

@@ -133,14 +133,14 @@ def test_pressure_and_viscous_pair_forces_conserve_momentum(esdt):
     du, grad = np.zeros((len(allpos), 2)), rng.normal(size=(n, 2))[src]
     drho, acc = np.zeros(n), np.zeros((n, 2))
     ulph.rates(n, allpos, vel, rho, mass, du, grad, minv, mdiag, cls, start, index, h, 20.0,
-               1000.0, 0.1, 0.1 if esdt else 0.0, 0, esdt, 1, 1, 1, 1, 0, 0, 0.0, ZG, 0, drho,
+               1000.0, 0.1, 0.1 if esdt else 0.0, 0, esdt, 1, 1, 1, 1, 0, 0, 0.0, ZG, 0, rho, drho,
                acc, DM)
     vol = mass[:n] / rho[:n]
     momentum_rate = (mass[:n, None] * acc).sum(axis=0)
     assert np.abs(momentum_rate).max() < 1e-12 * (mass[:n, None] * np.abs(acc)).sum()
     if esdt:  # ESDT makes the diffusion pair term antisymmetric too: sum V_i Phi_i = 0
         ulph.rates(n, allpos, 0 * vel, rho, mass, du, grad, minv, mdiag, cls, start, index, h,
-                   20.0, 1000.0, 0.1, 0.0, 0, esdt, 1, 1, 1, 1, 0, 0, 0.0, ZG, 0, drho, acc,
+                   20.0, 1000.0, 0.1, 0.0, 0, esdt, 1, 1, 1, 1, 0, 0, 0.0, ZG, 0, rho, drho, acc,
                    DM)
         assert abs((vol * drho).sum()) < 1e-12 * (vol * np.abs(drho)).sum()
 
@@ -166,7 +166,7 @@ def test_pressure_work_equals_compression_energy_with_the_same_matrix(esdt, m_is
     def residual(diag_div):
         drho, acc = np.zeros(n), np.zeros((n, 2))
         ulph.rates(n, allpos, vel, rho, mass, du, grad, minv, mdiag, cls, start, index, h,
-                   c0, rho0, 0.0, 0.0, 0, esdt, diag_div, 0, 0, 0, 0, 0, 0.0, ZG, 0, drho,
+                   c0, rho0, 0.0, 0.0, 0, esdt, diag_div, 0, 0, 0, 0, 0, 0.0, ZG, 0, rho, drho,
                    acc, DM)
         work = mass[:n] * np.einsum("ij,ij->i", vel[:n], acc)  # dEk/dt per particle
         comp = mass[:n] * p / rho[:n] ** 2 * drho  # dEc/dt per particle
@@ -251,7 +251,7 @@ def test_difference_form_shift_fluxes_vanish_for_a_uniform_state():
             drho, acc = np.zeros(n), np.zeros((n, 2))
             ulph.rates(n, allpos, vel, rho, mass, du, grad, minv, mdiag, cls, start, index,
                        h, 20.0, 1000.0, 0.0, 0.0, 0, 0, 0, shift_terms, 1, form, 0, 0, 0.0, ZG, 0,
-                       drho, acc, DM)
+                       rho, drho, acc, DM)
             out.append((drho, acc))
         return out[1][0] - out[0][0], out[1][1] - out[0][1]
 
@@ -283,7 +283,7 @@ def test_velocity_diffusion_ignores_linear_fields_and_damps_noise(esdt):
         for delta_u in (0.0, 0.1):
             drho, acc = np.zeros(n), np.zeros((n, 2))
             ulph.rates(n, allpos, vel, rho, mass, du, grad, minv, mdiag, cls, start, index, h,
-                       20.0, 1000.0, 0.0, 0.0, 0, esdt, 0, 0, 0, 0, 0, 0, delta_u, gradu, 0,
+                       20.0, 1000.0, 0.0, 0.0, 0, esdt, 0, 0, 0, 0, 0, 0, delta_u, gradu, 0, rho,
                        drho, acc, DM)
             out.append(acc)
         return out[1] - out[0]
@@ -325,7 +325,7 @@ def test_mass_flux_conserves_mass_and_is_the_divergence_of_rho_du(esdt):
         drho, acc, dm = np.zeros(n), np.zeros((n, 2)), np.full(n, np.nan)
         ulph.rates(n, allpos, 0 * du, rho, mass, du, np.zeros((m, 2)), minv, mdiag, cls,
                    start, index, h, 20.0, 1000.0, 0.0, 0.0, 0, esdt, 0, 1, 1, 2, 0, 0, 0.0, ZG,
-                   1, drho, acc, dm)
+                   1, rho, drho, acc, dm)
         return n, h, allpos, mass[:n] / rho[:n], rho[:n], dm
 
     n, h, allpos, vol, rho, dm = flux(0.15, lambda rng, p, src, n: rng.normal(
