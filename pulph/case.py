@@ -34,9 +34,10 @@ VICINITY_SHIFTS = ("chi", "tangent", "none", "full")
 # and vicinity rows, "diff" = difference form on every row
 SHIFT_FLUXES = ("sum", "surface", "diff")
 # per-scheme defaults of the options that differ (Scheme.make)
-SCHEME_DEFAULTS = {"delta-plus-sph": {"cfl": 1.5, "shift_n": 4.0, "mass_flux": False},
-                   "ulph-esdt": {"cfl": 1.0, "shift_n": 0.4, "mass_flux": True},
-                   "ulph": {"cfl": 1.0, "shift_n": 0.4, "mass_flux": True}}
+SCHEME_DEFAULTS = {"delta-plus-sph": {"cfl": 1.5, "shift_n": 4.0, "mass_flux": False,
+                                      "delta_u": 0.0},
+                   "ulph-esdt": {"cfl": 1.0, "shift_n": 0.4, "mass_flux": True, "delta_u": 0.01},
+                   "ulph": {"cfl": 1.0, "shift_n": 0.4, "mass_flux": True, "delta_u": 0.01}}
 SIDES = ("left", "right", "bottom", "top")
 KINDS = ("periodic", "slip", "noslip", "open")
 LATTICES = ("square", "hex")
@@ -96,10 +97,13 @@ class Scheme:
         the interior value, go unstable at 1.5) and n = 0.4 as the seed's Eq. 7 prints it
         (n = 4 is unstable at h = 1.35dx, dx = H/100), with the mass flux of the shifting
         (Part 5: without it the shifted particles carry their mass across the fluid, and Em
-        drifts by 0.003 E0 per period at Re = 2500).
+        drifts by 0.003 E0 per period at Re = 2500) and the velocity diffusion delta_u = 0.01
+        (Part 5: without it the inviscid wave feeds grid-scale noise and loses 3 % of its
+        energy per period; with it 0.3 %).
         """
         d = SCHEME_DEFAULTS.get(name, SCHEME_DEFAULTS["delta-plus-sph"])
         kw.setdefault("mass_flux", d["mass_flux"])
+        kw.setdefault("delta_u", d["delta_u"])
         return cls(name=name, cfl=cfl if cfl > 0 else d["cfl"],
                    shift_n=shift_n if shift_n >= 0 else d["shift_n"], **kw)
 
@@ -146,6 +150,9 @@ class Case:
         if self.scheme.name not in SCHEMES:
             raise ConfigError(f"unknown scheme {self.scheme.name!r}; valid: "
                               + ", ".join(SCHEMES))
+        if self.scheme.delta_u > 0 and not self.scheme.is_ulph:
+            raise ConfigError(f"delta_u is a ULPH option, not one of {self.scheme.name}; valid: "
+                              "delta_u=0, or scheme ulph-esdt or ulph")
         if self.scheme.mass_flux and not self.scheme.is_ulph:
             raise ConfigError(f"mass_flux is a ULPH option, not one of {self.scheme.name}; valid: "
                               "mass_flux=0, or scheme ulph-esdt or ulph")
