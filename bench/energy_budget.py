@@ -13,7 +13,8 @@ accumulated (times dt) per particle class:
 
 * press/cont: the Eq. 4 pressure force and -rho <div u> (sums to zero when the divergence
   uses the matrix of the pressure gradient, apart from the walls);
-* diffusion: m p / rho^2 Phi;  viscous: m u . F_v / rho;
+* diffusion: m p / rho^2 Phi;  viscous: m u . F_v / rho;  vel-diff: the velocity
+  diffusion (delta_u), m u . a_du;
 * shift: the Eq. 9 terms in momentum and continuity;  shift-Ep: m g du_y, the potential
   energy the shifted positions carry (with ``mass_flux``, plus what the mass flux itself
   moves: dm/dt (g y + c0^2 e(rho) + |u|^2/2)).
@@ -35,7 +36,7 @@ from pulph.case import build_case, load_case_module
 from pulph.config import ConfigError
 from pulph.simulation import Simulation
 
-NAMES = ("press/cont", "diffusion", "viscous", "shift", "shift-Ep")
+NAMES = ("press/cont", "diffusion", "viscous", "vel-diff", "shift", "shift-Ep")
 
 
 def parse(argv):
@@ -66,10 +67,11 @@ def term_powers(sim):
     rates = sim.ulph_rates
     m, u, rho = loc.mass[:n], loc.vel[:n], loc.rho[:n]
     w = m * case.c0**2 * (rho - case.rho0) / rho**2  # dEc/drho per particle
-    d0, a0, _ = rates(0.0, 0.0, 0)
-    d1, _, _ = rates(sch.delta, 0.0, 0)
-    _, a2, _ = rates(0.0, sim.mu, 0)
-    d3, a3, dm = rates(0.0, 0.0, 1 if sch.shifting else 0)
+    d0, a0, _ = rates(0.0, 0.0, 0, 0.0)
+    d1, _, _ = rates(sch.delta, 0.0, 0, 0.0)
+    _, a2, _ = rates(0.0, sim.mu, 0, 0.0)
+    _, a4, _ = rates(0.0, 0.0, 0)  # the scheme's delta_u alone
+    d3, a3, dm = rates(0.0, 0.0, 1 if sch.shifting else 0, 0.0)
     ku = lambda a: m * np.einsum("ij,ij->i", u, a)  # noqa: E731
     # with the mass flux, the masses' own rate moves Ep (m g y) and Ec (m c0^2 e(rho))
     ep = -m * sim.gravity[1] * loc.du[:n, 1]
@@ -77,7 +79,8 @@ def term_powers(sim):
         r = rho / case.rho0
         ep = ep + dm * (-sim.gravity[1] * loc.pos[:n, 1]
                         + case.c0**2 * (np.log(r) + 1.0 / r - 1.0) + 0.5 * (u * u).sum(1))
-    return [ku(a0) + w * d0, w * (d1 - d0), ku(a2 - a0), ku(a3 - a0) + w * (d3 - d0), ep]
+    return [ku(a0) + w * d0, w * (d1 - d0), ku(a2 - a0), ku(a4 - a0),
+            ku(a3 - a0) + w * (d3 - d0), ep]
 
 
 def main(argv):

@@ -378,9 +378,10 @@ class Simulation:
         umax, _ = self._umax()
         umax = sch.shift_ma * case.c0 if sch.shift_ma > 0 else umax
         dt = self.dt
-        p0, v0, r0, m0 = self.pos.copy(), self.vel.copy(), self.rho.copy(), self.mass.copy()
+        p0, v0, r0 = self.pos.copy(), self.vel.copy(), self.rho.copy()
+        m0 = self.mass.copy() if self.evolve_mass else self.mass
         acc_p, acc_v, acc_r = np.zeros_like(p0), np.zeros_like(v0), np.zeros_like(r0)
-        acc_m = np.zeros_like(m0)
+        acc_m = np.zeros_like(m0) if self.evolve_mass else None
         p, v, r, m = p0, v0, r0, m0
         for stage, (a_next, w) in enumerate(((0.5, 1.0), (0.5, 2.0), (1.0, 2.0),
                                              (None, 1.0))):
@@ -411,11 +412,13 @@ class Simulation:
             disp = np.sqrt(np.sum((self.pos - p0) ** 2, axis=1))
             bad = ~np.isfinite(self.rho) | ~np.isfinite(disp) | (disp > 0.5 * SKIN * 2 * self.h)
             bad |= np.abs(self.rho / self.case.rho0 - 1.0) > 0.5
+            bad |= ~(self.mass > 0.0)  # the ULPH mass flux could in principle empty a particle
             if np.any(bad):
                 i = int(np.flatnonzero(bad)[0])
                 msg = (f"unstable at t={self.t:.6g} s (step {self.step_count}): particle "
                        f"id {self.ids[i]} at ({self.pos[i, 0]:.4g}, {self.pos[i, 1]:.4g}) m has "
-                       f"rho={self.rho[i]:.6g} kg/m^3 and moved {disp[i]:.3g} m in one step")
+                       f"rho={self.rho[i]:.6g} kg/m^3, mass {self.mass[i]:.4g} kg/m and moved "
+                       f"{disp[i]:.3g} m in one step")
         verdict = first_error(self.comm, msg)
         if verdict is not None:
             raise Unstable(verdict)
