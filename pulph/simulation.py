@@ -269,10 +269,12 @@ class Simulation:
         return (*self._rates_deltaplus(vel, umax), None)
 
     def _refresh_grad_du(self):
-        """Halo and ghost rows of <grad rho> and du, each only if the scheme reads it.
+        """Halo and ghost rows of <grad rho>, du and <grad u>, each only if the scheme reads
+        it, in one exchange.
 
-        <grad rho>_j enters only the density diffusion (delta > 0) and du_j only the
-        shifting terms; unread rows stay at the zeros they were allocated with.
+        <grad rho>_j enters only the density diffusion (delta > 0), du_j only the shifting
+        terms and <grad u>_j only the ULPH velocity diffusion (delta_u > 0); unread rows
+        stay at the zeros they were allocated with.
         """
         loc, sch = self.loc, self.case.scheme
         g, rho0, c0 = self.gravity, self.case.rho0, self.case.c0
@@ -283,6 +285,9 @@ class Simulation:
         if sch.shifting:
             arrays.append(loc.du)
             mirrors.append(lambda ax, _, v: mirror_vector(ax, v))
+        if sch.is_ulph and sch.delta_u > 0:  # <grad u>_j enters the velocity diffusion
+            arrays.append(loc.gradu)
+            mirrors.append(mirror_velocity_gradient)
         if arrays:
             self._refresh_rows(arrays, mirrors)
 
@@ -303,18 +308,14 @@ class Simulation:
                          sch.m_iso, loc.minv, loc.minv_full, loc.mdiag)
             # M^-1 of neighbours is read by the pressure gradient and the ESDT pair matrix
             self._refresh_rows([loc.minv], [lambda ax, _, v: ulph.mirror_minv(ax, v)])
-        ulph.prepare(n, loc.pos, loc.rho, loc.mass, self.nbr_start, self.nbr_index, self.h,
-                     self.chi_tab, umax if sch.shifting else 0.0, esdt,
+        ulph.prepare(n, loc.pos, loc.vel, loc.rho, loc.mass, self.nbr_start, self.nbr_index,
+                     self.h, self.chi_tab, umax if sch.shifting else 0.0, esdt,
                      loc.cls, loc.dist_free, loc.minv,
-                     loc.minv_full if sch.grad_full else loc.minv, sch.shift_cap,
-                     loc.esdt_row, loc.normal,
-                     VICINITY_SHIFTS.index(sch.vicinity_shift), loc.gradrho,
-                     loc.du)
+                     loc.minv_full if sch.grad_full else loc.minv, loc.minv_full,
+                     1 if sch.delta_u > 0 else 0, sch.shift_cap, loc.esdt_row, loc.normal,
+                     VICINITY_SHIFTS.index(sch.vicinity_shift), loc.gradrho, loc.du,
+                     loc.gradu)
         self._refresh_grad_du()
-        if sch.delta_u > 0:
-            ulph.velocity_gradient(n, loc.pos, loc.vel, loc.rho, loc.mass, self.nbr_start,
-                                   self.nbr_index, self.h, loc.minv_full, loc.gradu)
-            self._refresh_rows([loc.gradu], [mirror_velocity_gradient])
         drho, acc, dmass = self.ulph_rates(sch.delta, self.mu, sch.shifting)
         acc += self.gravity
         return vel + loc.du[:n], acc, drho, dmass

@@ -45,11 +45,10 @@ def _compile_all() -> None:
                  mdiag)
     esdt_row = np.zeros(n, np.int8)
     ulph.esdt_rows(n, pos, start, index, h, cls, 1, esdt_row)
-    ulph.prepare(n, pos, rho, mass, start, index, h, ulph.chi_table(h, 0.1, 0.2, 0.4), 1.0, 1,
-                 cls, dist, minv,
-                 minv_full, 0.0, esdt_row, normal, 1, gradrho, du)
     gradu = np.zeros((n, 4))
-    ulph.velocity_gradient(n, pos, vel, rho, mass, start, index, h, minv, gradu)
+    ulph.prepare(n, pos, vel, rho, mass, start, index, h, ulph.chi_table(h, 0.1, 0.2, 0.4),
+                 1.0, 1, cls, dist, minv, minv_full, minv_full, 1, 0.0, esdt_row, normal, 1,
+                 gradrho, du, gradu)
     ulph.rates(n, pos, vel, rho, mass, du, gradrho, minv, mdiag, cls, start, index, h, 10.0,
                1000.0, 0.1, 1.0, 0, 1, 1, 1, 1, 1, 0, 0, 0.1, gradu, 1, rho, drho,
                acc, np.zeros(n))

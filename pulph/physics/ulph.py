@@ -173,9 +173,12 @@ def chi_lookup(tab, r, h):
 
 
 @loop
-def prepare(n_own, pos, rho, mass, start, index, h, chi_tab, umax, esdt, cls,
-            dist_free, minv, minv_grad, cap, esdt_row, normal, project, gradrho, du):
-    """ULPH density gradient and shifting velocity (Eq. 6-7) of the owned rows.
+def prepare(n_own, pos, vel, rho, mass, start, index, h, chi_tab, umax, esdt, cls,
+            dist_free, minv, minv_grad, minv_u, want_gradu, cap, esdt_row, normal, project,
+            gradrho, du, gradu):
+    """ULPH density gradient, shifting velocity (Eq. 6-7) and, with want_gradu = 1, the
+    velocity gradient (Eq. 2, for the velocity diffusion) of the owned rows, in one pass
+    over the pairs.
 
     chi_tab : chi_table(h, dx, R, n), the anti-clumping factor of Eq. 7.
     minv must be valid on every row; minv_grad (owned rows) is the matrix of <grad rho>.
@@ -188,6 +191,9 @@ def prepare(n_own, pos, rho, mass, start, index, h, chi_tab, umax, esdt, cls,
     rule with the ULPH weight).
     cap : if > 0, |du| is limited to cap * umax
     (numerics.md §2.8, optional). gradrho, du : float64[n, 2] out.
+    minv_u : float64[n, 3], the matrix of <grad u> (the full M^-1, exact for linear fields);
+    gradu : float64[n, 4] out, (du/dx, du/dy, dv/dx, dv/dy) [1/s], written only when
+    want_gradu = 1.
     """
     rad2 = 2.0 * h
     for i in prange(n_own):
@@ -201,6 +207,13 @@ def prepare(n_own, pos, rho, mass, start, index, h, chi_tab, umax, esdt, cls,
         sy = 0.0
         shx = 0.0
         shy = 0.0
+        uxx = minv_u[i, 0]
+        uxy = minv_u[i, 1]
+        uyy = minv_u[i, 2]
+        g0 = 0.0
+        g1 = 0.0
+        g2 = 0.0
+        g3 = 0.0
         c = cls[i]
         li = dist_free[i]
         if c == INNER and esdt_row[i] == 0:
@@ -219,6 +232,15 @@ def prepare(n_own, pos, rho, mass, start, index, h, chi_tab, umax, esdt, cls,
             drho = rho[j] - rho[i]
             sx += wv * drho * (fxx * dx + fxy * dy)
             sy += wv * drho * (fxy * dx + fyy * dy)
+            if want_gradu:
+                ex = wv * (uxx * dx + uxy * dy)
+                ey = wv * (uxy * dx + uyy * dy)
+                dux = vel[j, 0] - vel[i, 0]
+                duy = vel[j, 1] - vel[i, 1]
+                g0 += dux * ex
+                g1 += dux * ey
+                g2 += duy * ex
+                g3 += duy * ey
             chi = chi_lookup(chi_tab, r, h) if umax > 0.0 else 0.0
             if c == INNER or (project == 3 and c == VICINITY):
                 bxx, bxy, byy = pair_matrix(minv, i, j, esdt)
@@ -229,6 +251,11 @@ def prepare(n_own, pos, rho, mass, start, index, h, chi_tab, umax, esdt, cls,
                 shy += wv * chi * gy
         gradrho[i, 0] = sx
         gradrho[i, 1] = sy
+        if want_gradu:
+            gradu[i, 0] = g0
+            gradu[i, 1] = g1
+            gradu[i, 2] = g2
+            gradu[i, 3] = g3
         if c == FREE:
             du[i, 0] = 0.0
             du[i, 1] = 0.0
@@ -245,44 +272,6 @@ def prepare(n_own, pos, rho, mass, start, index, h, chi_tab, umax, esdt, cls,
                 uy -= dot * ny
             du[i, 0] = ux
             du[i, 1] = uy
-
-
-@loop
-def velocity_gradient(n_own, pos, vel, rho, mass, start, index, h, minv, gradu):
-    """ULPH velocity gradient (Eq. 2) of the owned rows, for the velocity diffusion.
-
-    minv : float64[n, 3], the full M^-1 (exact for linear fields);
-    gradu : float64[n, 4] out, (du/dx, du/dy, dv/dx, dv/dy) [1/s].
-    """
-    rad2 = 2.0 * h
-    for i in prange(n_own):
-        axx = minv[i, 0]
-        axy = minv[i, 1]
-        ayy = minv[i, 2]
-        g0 = 0.0
-        g1 = 0.0
-        g2 = 0.0
-        g3 = 0.0
-        for k in range(start[i], start[i + 1]):
-            j = index[k]
-            dx = pos[j, 0] - pos[i, 0]
-            dy = pos[j, 1] - pos[i, 1]
-            r = math.sqrt(dx * dx + dy * dy)
-            if r >= rad2:
-                continue
-            wv = w_c2(r, h) * mass[j] / rho[j]
-            ex = wv * (axx * dx + axy * dy)
-            ey = wv * (axy * dx + ayy * dy)
-            dux = vel[j, 0] - vel[i, 0]
-            duy = vel[j, 1] - vel[i, 1]
-            g0 += dux * ex
-            g1 += dux * ey
-            g2 += duy * ex
-            g3 += duy * ey
-        gradu[i, 0] = g0
-        gradu[i, 1] = g1
-        gradu[i, 2] = g2
-        gradu[i, 3] = g3
 
 
 @loop

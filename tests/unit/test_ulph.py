@@ -37,9 +37,10 @@ def test_gradient_of_a_linear_field_is_exact_across_seam_and_wall():
     sim = _prepared(field=lambda p: 1000.0 + 3.0 * p[:, 0] - 5.0 * p[:, 1])
     loc = sim.loc
     n = loc.n_own
-    ulph.prepare(n, loc.pos, loc.rho, loc.mass, sim.nbr_start, sim.nbr_index, sim.h,
-                 sim.chi_tab, 0.0, 1, loc.cls, loc.dist_free, loc.minv, loc.minv, 0.0,
-                 loc.esdt_row, loc.normal, 0, loc.gradrho, loc.du)
+    ulph.prepare(n, loc.pos, loc.vel, loc.rho, loc.mass, sim.nbr_start, sim.nbr_index, sim.h,
+                 sim.chi_tab, 0.0, 1, loc.cls, loc.dist_free, loc.minv, loc.minv,
+                 loc.minv_full, 0, 0.0, loc.esdt_row, loc.normal, 0, loc.gradrho, loc.du,
+                 loc.gradu)
     inner = loc.cls[:n] == INNER
     x, y = loc.pos[:n, 0], loc.pos[:n, 1]
     near_seam = inner & ((x < 2 * sim.h) | (x > 2.0 - 2 * sim.h))
@@ -277,7 +278,11 @@ def test_velocity_diffusion_ignores_linear_fields_and_damps_noise(esdt):
 
     def diffusion(vel):
         gradu = np.zeros((m, 4))
-        ulph.velocity_gradient(n, allpos, vel, rho, mass, start, index, h, full, gradu)
+        # <grad u> from the prepare pass (no shifting: umax = 0)
+        ulph.prepare(n, allpos, vel, rho, mass, start, index, h, ulph.chi_table(h, 1.0, 0.2,
+                     0.4), 0.0, esdt, cls, np.full(m, np.inf), minv, full, full, 1, 0.0,
+                     np.ones(m, np.int8), np.zeros((m, 2)), 0, np.zeros((m, 2)),
+                     np.zeros((m, 2)), gradu)
         gradu[n:] = gradu[src[n:]]  # periodic images, as the halo exchange does
         out = []
         for delta_u in (0.0, 0.1):
