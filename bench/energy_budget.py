@@ -34,6 +34,7 @@ from mpi4py import MPI
 
 from pulph.case import build_case, load_case_module
 from pulph.config import ConfigError
+from pulph.physics.energy import specific_compressible_energy
 from pulph.simulation import Simulation
 
 NAMES = ("press/cont", "diffusion", "viscous", "vel-diff", "shift", "shift-Ep")
@@ -76,9 +77,9 @@ def term_powers(sim):
     # with the mass flux, the masses' own rate moves Ep (m g y) and Ec (m c0^2 e(rho))
     ep = -m * sim.gravity[1] * loc.du[:n, 1]
     if dm is not None:
-        r = rho / case.rho0
         ep = ep + dm * (-sim.gravity[1] * loc.pos[:n, 1]
-                        + case.c0**2 * (np.log(r) + 1.0 / r - 1.0) + 0.5 * (u * u).sum(1))
+                        + specific_compressible_energy(rho, case.rho0, case.c0)
+                        + 0.5 * (u * u).sum(1))
     return [ku(a0) + w * d0, w * (d1 - d0), ku(a2 - a0), ku(a4 - a0),
             ku(a3 - a0) + w * (d3 - d0), ep]
 

@@ -51,6 +51,9 @@ class Unstable(RuntimeError):
     """The run left the range where the scheme is valid."""
 
 
+_NO_DMASS = np.zeros(1)  # dm/dt placeholder for the rates kernel without the mass flux
+
+
 class Simulation:
     """One run of a case on a communicator (serial = one rank, same code).
 
@@ -332,7 +335,7 @@ class Simulation:
         drho = np.empty(n)
         acc = np.empty((n, 2))
         flux = self.evolve_mass and shift_terms
-        dmass = np.zeros(n)
+        dmass = np.zeros(n) if self.evolve_mass else _NO_DMASS  # unwritten when off
         ulph.rates(n, loc.pos, loc.vel, loc.rho, loc.mass, loc.du, loc.gradrho, loc.minv,
                    loc.mdiag, loc.cls, self.nbr_start, self.nbr_index, self.h, case.c0,
                    case.rho0, delta, mu, 0 if sch.viscous == "mc" else 1,

@@ -13,10 +13,15 @@ from __future__ import annotations
 import numpy as np
 
 
+def specific_compressible_energy(rho, rho0, c0):
+    """E_c per unit mass [J/kg], c0^2 [ln(rho/rho0) + rho0/rho - 1], of each row."""
+    ratio = rho / rho0
+    return c0 * c0 * (np.log(ratio) + 1.0 / ratio - 1.0)
+
+
 def local_energies(mass, vel, pos, rho, gravity, rho0, c0):
     """Return float64[3]: local (E_k, E_p, E_c) [J/m] of the given rows."""
     ek = 0.5 * np.sum(mass * np.einsum("ij,ij->i", vel, vel))
     ep = -np.sum(mass * (pos @ np.asarray(gravity, dtype=np.float64)))
-    ratio = rho / rho0
-    ec = np.sum(mass * c0 * c0 * (np.log(ratio) + 1.0 / ratio - 1.0))
+    ec = np.sum(mass * specific_compressible_energy(rho, rho0, c0))
     return np.array([ek, ep, ec])
