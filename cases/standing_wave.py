@@ -81,13 +81,22 @@ def build(p: Params) -> Case:
         return RHO0 * G * (p.depth - y)
 
     cache = {}
+    # elevation probes at two antinodes: the tank's middle (eta = N(t)) and its periodic
+    # end x = 0 (eta = N(t) cos(k L / 2), -N(t) for an odd number of wavelengths)
+    probes = (0.5 * p.length, 0.0)
+
+    def curves(t_end):
+        """Linear viscous reference histories to t_end [s] (Case.reference_curves)."""
+        tt, ek, em, eta = linear_ivp(k, p.depth, nu, amp, t_end, G)
+        shape = np.cos(k * (np.asarray(probes) + 0.5 * p.length))
+        return {"time": tt, "kinetic": ek, "mechanical": em,
+                "elevation": amp * eta[:, None] * shape[None, :]}
 
     def reference(t):
         """Em/E0 of the linear viscous initial-value problem (computed once, on demand)."""
         if "em" not in cache:
-            tt, _, em, _ = linear_ivp(k, p.depth, nu, amp, p.periods * period + period, G)
-            cache["t"], cache["em"] = tt, em
-        return float(np.interp(t, cache["t"], cache["em"]))
+            cache.update(curves(p.periods * period + period))
+        return float(np.interp(t, cache["time"], cache["mechanical"]))
 
     return Case(
         name="standing_wave", lo=(0.0, 0.0), hi=(p.length, p.depth), dx=p.dx, fluid=fluid,
@@ -99,7 +108,8 @@ def build(p: Params) -> Case:
                            diag_div=p.diag_div),
         c0=c0, rho0=RHO0, nu=nu, gravity=(0.0, -G), t_end=p.periods * period,
         diag_interval=period / p.samples, snapshot_interval=p.snapshots * period,
-        period=period, reference=reference, lattice=p.lattice,
+        period=period, reference=reference, reference_curves=curves, probes=probes,
+        lattice=p.lattice,
         extra={"k": k, "omega": omega, "amplitude": amp,
                "root": dispersion_root(k, p.depth, nu, G)},
     )

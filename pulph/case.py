@@ -33,6 +33,9 @@ VICINITY_SHIFTS = ("chi", "tangent", "none", "full")
 # ULPH Eq. 9 fluxes: "sum" as printed, "surface" = difference form (j - i) on free-surface
 # and vicinity rows, "diff" = difference form on every row
 SHIFT_FLUXES = ("sum", "surface", "diff")
+# ULPH velocity diffusion pairs left out: "none", "free" = pairs with a free-surface
+# particle, "surface" = pairs with a free-surface or vicinity particle
+DELTA_U_SKIPS = ("none", "free", "surface")
 # per-scheme defaults of the options that differ (Scheme.make)
 SCHEME_DEFAULTS = {"delta-plus-sph": {"cfl": 1.5, "shift_n": 4.0, "mass_flux": False,
                                       "delta_u": 0.0},
@@ -57,6 +60,9 @@ class Scheme:
     delta: float = param(0.1, "-", "density diffusion coefficient", lo=0.0, hi=1.0)
     delta_u: float = param(0.0, "-", "ULPH: velocity diffusion coefficient (not in the seed; "
                            "0 = off)", lo=0.0, hi=1.0)
+    delta_u_skip: str = param("none", "", "ULPH: velocity diffusion pairs left out (with a "
+                              "free-surface particle, or with a surface or vicinity one)",
+                              choices=DELTA_U_SKIPS)
     shifting: bool = param(True, "", "particle shifting (and its consistent terms)")
     shift_r: float = param(0.2, "-", "anti-clumping amplitude R", lo=0.0, hi=10.0)
     shift_n: float = param(4.0, "-", "anti-clumping exponent n", lo=0.0, hi=10.0)
@@ -139,6 +145,12 @@ class Case:
     snapshot_interval: float = 0.0  # 0 = only the initial and final states
     period: float | None = None  # a characteristic period for reporting [s]
     reference: Callable | None = None  # t -> reference Em/E0, for the end-of-run table
+    # t_end -> dict of reference histories: "time" [s], "kinetic" and "mechanical" (Ek/E0,
+    # Em/E0) and "elevation" [m] float64[nt, len(probes)] (for plots and error tables)
+    reference_curves: Callable | None = None
+    # x [m] of the free-surface elevation probes (diagnostics "elevation"; needs a free
+    # surface)
+    probes: tuple = ()
     params: object = None
     extra: dict = field(default_factory=dict)
     # initial particle arrangement: "square" (spacing dx) or "hex" (rows alternately

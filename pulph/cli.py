@@ -1,5 +1,6 @@
 """Command line: ``python -m pulph CASE [--set KEY=VALUE]... [--out DIR] [--steps N]
-[--scheme KEY=VALUE]... [--dry-run]`` and ``python -m pulph --list``.
+[--scheme KEY=VALUE]... [--dry-run]``, ``python -m pulph --list`` and
+``python -m pulph plot DIR [--out PNG]``.
 
 Every rank parses and checks the input identically, so bad input fails on every rank
 with the same one-line message (printed by rank 0) and exit status 2, before any work.
@@ -41,7 +42,28 @@ def parser() -> argparse.ArgumentParser:
     return p
 
 
+def plot_main(argv) -> int:
+    """``python -m pulph plot DIR [--out PNG]`` (serial)."""
+    p = _Parser(prog="python -m pulph plot", description="energy and free-surface elevation "
+                "histories of a run against the reference, as a PNG")
+    p.add_argument("run_dir", type=Path, help="a run's output folder (with diagnostics.h5)")
+    p.add_argument("--out", type=Path, help="PNG path (default RUN_DIR/history.png)")
+    try:
+        args = p.parse_args(argv)
+        from pulph.plot import plot_run
+
+        out = plot_run(args.run_dir, args.out)
+    except ConfigError as e:
+        sys.stderr.write(f"pulph: error: {e}\n")
+        return 2
+    sys.stdout.write(f"wrote {out}\n")
+    return 0
+
+
 def main(argv=None) -> int:
+    args_in = sys.argv[1:] if argv is None else list(argv)
+    if args_in[:1] == ["plot"]:
+        return plot_main(args_in[1:])
     from mpi4py import MPI
 
     from pulph.log import setup

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 from mpi4py import MPI
 
-from pulph.case import SHIFT_FLUXES, VICINITY_SHIFTS, Case
+from pulph.case import DELTA_U_SKIPS, SHIFT_FLUXES, VICINITY_SHIFTS, Case
 from pulph.io.diagnostics import Diagnostics
 from pulph.io.snapshot import write_snapshot
 from pulph.io.xdmf import write_xdmf
@@ -30,6 +30,7 @@ from pulph.parallel.slabs import balanced_bounds, imbalance
 from pulph.physics import deltaplus, freesurface, ulph
 from pulph.physics.energy import local_energies
 from pulph.physics.eos import density, pressure
+from pulph.physics.probes import local_surface_sums, surface_height
 from pulph.physics.timestep import time_step
 from pulph.physics.walls import (
     ghost_key,
@@ -84,15 +85,22 @@ class Simulation:
         self.walls = self._walls()
         n_total = comm.allreduce(len(self.ids))
         self.n_total = n_total
-        e = self._energies()
+        self.probes = np.asarray(case.probes if self.has_free_surface else (), np.float64)
+        if len(self.probes):  # the probes read the classes: classify the initial state
+            self._begin_step()
+            self._refresh_state(self.pos, self.vel, self.rho)
+            self._classify()
+        e, y0 = self._reductions()
         self.e0 = e  # (Ek, Ep, Ec) at t = 0
+        self.y0 = y0  # surface height at the probes at t = 0 [m]
         cfg = {"case": case.name, "params": asdict(case.params) if case.params else {},
                "scheme": asdict(sch), "c0": case.c0, "rho0": case.rho0, "nu": case.nu,
                "gravity": list(case.gravity), "h": self.h, "dt": self.dt,
                "ranks": self.size, "n_particles": n_total}
         self.config_json = json.dumps(cfg, default=str)
         diag_path = self.out_dir / "diagnostics.h5" if self.out_dir else None
-        self.diag = Diagnostics(diag_path, self.config_json, self.rank == 0)
+        self.diag = Diagnostics(diag_path, self.config_json, self.rank == 0,
+                                probes=self.probes)
         self.snapshots: list[tuple] = []
         self.diag_every = max(1, int(round(case.diag_interval / self.dt)))
         self.snap_every = (max(1, int(round(case.snapshot_interval / self.dt)))
@@ -253,10 +261,12 @@ class Simulation:
                              loc.dist_free, loc.normal)
         self.cls_own = loc.cls[:n].copy()
         sch = self.case.scheme
+        # the ESDT branch of Eq. 6 and the velocity diffusion's pair skip read the
+        # neighbours' classes
+        if sch.is_ulph and ((sch.shifting and sch.strict_inner)
+                            or (sch.delta_u > 0 and sch.delta_u_skip != "none")):
+            self._refresh_rows([loc.cls], [None])
         if sch.is_ulph and sch.shifting:
-            if sch.strict_inner:
-                # the ESDT branch of Eq. 6 reads the neighbours' classes
-                self._refresh_rows([loc.cls], [None])
             # once per step, like the classes: the stage positions differ by O(dt u)
             ulph.esdt_rows(n, loc.pos, self.nbr_start, self.nbr_index, self.h, loc.cls,
                            1 if sch.strict_inner else 0, loc.esdt_row)
@@ -343,7 +353,8 @@ class Simulation:
                    1 if shift_terms else 0, 1 if sch.u_div_du else 0,
                    SHIFT_FLUXES.index(sch.shift_flux), 1 if sch.phi_sph else 0,
                    1 if sch.freeze_free else 0,
-                   sch.delta_u if delta_u is None else delta_u, loc.gradu,
+                   sch.delta_u if delta_u is None else delta_u,
+                   DELTA_U_SKIPS.index(sch.delta_u_skip), loc.gradu,
                    1 if flux else 0, loc.rho_src, drho, acc, dmass)
         return drho, acc, (dmass if self.evolve_mass else None)
 
@@ -427,21 +438,28 @@ class Simulation:
         if verdict is not None:
             raise Unstable(verdict)
 
-    def _energies(self):
-        """Collective: global (Ek, Ep, Ec) [J/m]."""
-        loc = local_energies(self.mass, self.vel, self.pos, self.rho, self.gravity,
-                             self.case.rho0, self.case.c0)
-        out = np.empty(3)
+    def _reductions(self):
+        """Collective, one Allreduce: global (Ek, Ep, Ec) [J/m] float64[3] and the surface
+        height Y [m] float64[probes] at the elevation probes."""
+        parts = [local_energies(self.mass, self.vel, self.pos, self.rho, self.gravity,
+                                self.case.rho0, self.case.c0)]
+        if len(self.probes):
+            period = self.slabs.length if self.slabs.periodic else 0.0
+            parts.append(local_surface_sums(self.pos, self.cls_own, self.probes, 2.0 * self.h,
+                                            period))
+        loc = np.concatenate(parts)
+        out = np.empty_like(loc)
         self.comm.Allreduce(loc, out, op=MPI.SUM)
-        return out
+        return out[:3], surface_height(out[3:])
 
     def sample(self):
         """Record one diagnostics row. Collective."""
-        ek, ep, ec = self._energies()
+        (ek, ep, ec), y = self._reductions()
         em = ek + (ep - self.e0[1]) + (ec - self.e0[2])
         self.diag.append(time=self.t, kinetic_energy=ek, potential_energy=ep,
                          compressible_energy=ec, mechanical_energy=em,
-                         n_particles=self.n_total, wall_time=self.wall)
+                         n_particles=self.n_total, wall_time=self.wall,
+                         elevation=y - self.y0)
 
     def snapshot(self):
         """Write a collective snapshot and refresh the XDMF sidecar. Collective."""

@@ -50,7 +50,7 @@ def _compile_all() -> None:
                  1.0, 1, cls, dist, minv, minv_full, minv_full, 1, 0.0, esdt_row, normal, 1,
                  gradrho, du, gradu)
     ulph.rates(n, pos, vel, rho, mass, du, gradrho, minv, mdiag, cls, start, index, h, 10.0,
-               1000.0, 0.1, 1.0, 0, 1, 1, 1, 1, 1, 0, 0, 0.1, gradu, 1, rho, drho,
+               1000.0, 0.1, 1.0, 0, 1, 1, 1, 1, 1, 0, 0, 0.1, 1, gradu, 1, rho, drho,
                acc, np.zeros(n))
 
 

@@ -10,6 +10,9 @@ compressible_energy    J/m     E_c = sum m c0^2 [ln(rho/rho0) + rho0/rho - 1]
 mechanical_energy      J/m     E_k + (E_p - E_p(0)) + (E_c - E_c(0))
 n_particles            -       total fluid particles
 wall_time              s       cumulative seconds spent stepping (JIT excluded)
+elevation              m       float64[samples, probes], free-surface elevation
+                               eta = Y(t) - Y(0) at each probe (physics/probes.py);
+                               attribute ``probe_x`` [m]; only when the case has probes
 =====================  ======  ==================================================
 
 Root attribute ``config``: the resolved parameters as a JSON string.
@@ -43,16 +46,20 @@ class Diagnostics:
     """Accumulate samples (on every rank, cheaply) and write them from rank 0."""
 
     def __init__(self, path: Path | None, config_json: str, is_root: bool,
-                 min_interval: float = 2.0):
+                 min_interval: float = 2.0, probes=()):
         self.path = Path(path) if path is not None else None
         self.config_json = config_json
         self.is_root = is_root
-        self.rows: dict[str, list] = {k: [] for k in COLUMNS}
+        self.probes = np.asarray(probes, dtype=np.float64)
+        self.rows: dict[str, list] = {k: [] for k in self._columns()}
         self.min_interval = min_interval
         self._last = 0.0
 
+    def _columns(self):
+        return [*COLUMNS, "elevation"] if len(self.probes) else list(COLUMNS)
+
     def append(self, **values) -> None:
-        for k in COLUMNS:
+        for k in self._columns():
             self.rows[k].append(values[k])
         if time.monotonic() - self._last > self.min_interval:
             self.flush()
@@ -73,12 +80,21 @@ class Diagnostics:
                 d = f.create_dataset(k, data=np.asarray(self.rows[k], dtype=dtype))
                 d.attrs["unit"] = unit
                 d.attrs["description"] = desc
+            if len(self.probes):
+                e = np.asarray(self.rows["elevation"], dtype=np.float64)
+                d = f.create_dataset("elevation", data=e.reshape(-1, len(self.probes)))
+                d.attrs["unit"] = "m"
+                d.attrs["description"] = "free-surface elevation Y(t) - Y(0) at each probe"
+                d.attrs["probe_x"] = self.probes
         os.replace(tmp, self.path)
 
 
 def read_diagnostics(path) -> dict:
-    """All datasets of a diagnostics file as NumPy arrays, plus ``config`` (str)."""
+    """All datasets of a diagnostics file as NumPy arrays, plus ``config`` (str) and, with
+    probes, ``probe_x`` [m]."""
     with h5py.File(path, "r") as f:
         out = {k: f[k][()] for k in f}
         out["config"] = f.attrs["config"]
+        if "elevation" in f:
+            out["probe_x"] = f["elevation"].attrs["probe_x"]
     return out

@@ -277,7 +277,7 @@ def prepare(n_own, pos, vel, rho, mass, start, index, h, chi_tab, umax, esdt, cl
 @loop
 def rates(n_own, pos, vel, rho, mass, du, gradrho, minv, mdiag, cls, start, index, h, c0, rho0,
           delta, mu, visc_form, esdt, diag_div, shift_terms, u_div_du, shift_flux, phi_sph,
-          freeze_free, delta_u, gradu, mass_flux, rho_src, drho_dt, acc, dm_dt):
+          freeze_free, delta_u, du_skip, gradu, mass_flux, rho_src, drho_dt, acc, dm_dt):
     """Continuity and momentum right-hand sides (Eq. 8) of the owned rows, and the mass flux.
 
     vel, du, gradrho, minv valid on every row; mdiag on owned rows.
@@ -297,6 +297,10 @@ def rates(n_own, pos, vel, rho, mass, du, gradrho, minv, mdiag, cls, start, inde
     a_i += delta_u h c0 sum_j [2 (u_j - u_i) - (G_i + G_j) r_ji] (r.Mbar r)/r^2 W_ij V_j,
     zero for linear velocity fields (G = <grad u>, gradu float64[n, 4] valid on every row
     when delta_u > 0); it damps the noise that the bare Eq. 4 pair lets grow at h = 1.35dx.
+    du_skip : velocity diffusion pairs left out, 0 none, 1 those with a free-surface
+    particle, 2 those with a free-surface or vicinity particle (cls valid on every row
+    when du_skip > 0): at the truncated surface rows <grad u> is only first-order and the
+    term acts on the wave itself.
     mass_flux : 1 to fill dm_dt [kg/m/s] float64[n_own] with the ALE mass flux of the
     shifting (not in the seed; docs/ulph_study.md Part 5),
     dm_i/dt = V_i sum_j W_ij (rho_j du_j + rho_i du_i) . Mbar_ij r_ji V_j,
@@ -374,7 +378,9 @@ def rates(n_own, pos, vel, rho, mass, du, gradrho, minv, mdiag, cls, start, inde
                 phi += psi * f_c2(r, h) * mass[j] / rho[j]
             else:
                 phi += psi * wphi
-            if delta_u > 0.0:
+            skip_u = ((du_skip == 1 and (cls[i] == FREE or cls[j] == FREE))
+                      or (du_skip == 2 and (cls[i] != INNER or cls[j] != INNER)))
+            if delta_u > 0.0 and not skip_u:
                 qx = 2.0 * (ujx - uix) - ((gradu[i, 0] + gradu[j, 0]) * dx
                                           + (gradu[i, 1] + gradu[j, 1]) * dy)
                 qy = 2.0 * (ujy - uiy) - ((gradu[i, 2] + gradu[j, 2]) * dx

@@ -41,6 +41,10 @@ def test_parallel_matches_serial_by_id(extra):
             err = np.abs(a - b).max() / np.abs(b).max()
             if len(a) != len(b) or err > 1e-9:
                 verdict += f" {name} differs by {err:.3g}"
+        # the elevation probes (one at the periodic end x = 0) reduce over ranks too
+        a, b = par.diag.array("elevation"), ser.diag.array("elevation")
+        if a.shape != b.shape or not np.isfinite(a).all() or np.abs(a - b).max() > 1e-12:
+            verdict += f" elevation differs: {a[-1]} against {b[-1]} m"
         if par.evolve_mass:  # the ULPH mass flux moves mass between particles, conserving it
             m0 = par.mass_at_start
             moved = np.abs(pg["mass"] - m0).max() / m0.max()

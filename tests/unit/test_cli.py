@@ -57,3 +57,17 @@ def test_an_exception_on_one_rank_ends_every_rank():
     res = run([str(ROOT / "tests" / "data" / "raises_on_rank1.py")], ranks=2, timeout=60)
     assert res.returncode != 0
     assert "deliberate failure on rank 1" in res.stderr
+
+
+def test_plot_writes_a_png_of_a_run(tmp_path):
+    out = tmp_path / "run"
+    res = run(["standing_wave", "--set", "dx=0.05", "--set", "length=1", "--steps", "20",
+               "--out", str(out)], timeout=120)
+    assert res.returncode == 0, res.stderr
+    res = run(["plot", str(out)])
+    assert res.returncode == 0, res.stderr
+    png = out / "history.png"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert png.stat().st_size < 300_000
+    res = run(["plot", str(tmp_path / "missing")])
+    assert res.returncode == 2 and "no diagnostics.h5" in res.stderr

@@ -134,15 +134,15 @@ def test_pressure_and_viscous_pair_forces_conserve_momentum(esdt):
     du, grad = np.zeros((len(allpos), 2)), rng.normal(size=(n, 2))[src]
     drho, acc = np.zeros(n), np.zeros((n, 2))
     ulph.rates(n, allpos, vel, rho, mass, du, grad, minv, mdiag, cls, start, index, h, 20.0,
-               1000.0, 0.1, 0.1 if esdt else 0.0, 0, esdt, 1, 1, 1, 1, 0, 0, 0.0, ZG, 0, rho, drho,
-               acc, DM)
+               1000.0, 0.1, 0.1 if esdt else 0.0, 0, esdt, 1, 1, 1, 1, 0, 0, 0.0, 0, ZG, 0,
+               rho, drho, acc, DM)
     vol = mass[:n] / rho[:n]
     momentum_rate = (mass[:n, None] * acc).sum(axis=0)
     assert np.abs(momentum_rate).max() < 1e-12 * (mass[:n, None] * np.abs(acc)).sum()
     if esdt:  # ESDT makes the diffusion pair term antisymmetric too: sum V_i Phi_i = 0
         ulph.rates(n, allpos, 0 * vel, rho, mass, du, grad, minv, mdiag, cls, start, index, h,
-                   20.0, 1000.0, 0.1, 0.0, 0, esdt, 1, 1, 1, 1, 0, 0, 0.0, ZG, 0, rho, drho, acc,
-                   DM)
+                   20.0, 1000.0, 0.1, 0.0, 0, esdt, 1, 1, 1, 1, 0, 0, 0.0, 0, ZG, 0, rho, drho,
+                   acc, DM)
         assert abs((vol * drho).sum()) < 1e-12 * (vol * np.abs(drho)).sum()
 
 
@@ -167,7 +167,7 @@ def test_pressure_work_equals_compression_energy_with_the_same_matrix(esdt, m_is
     def residual(diag_div):
         drho, acc = np.zeros(n), np.zeros((n, 2))
         ulph.rates(n, allpos, vel, rho, mass, du, grad, minv, mdiag, cls, start, index, h,
-                   c0, rho0, 0.0, 0.0, 0, esdt, diag_div, 0, 0, 0, 0, 0, 0.0, ZG, 0, rho, drho,
+                   c0, rho0, 0.0, 0.0, 0, esdt, diag_div, 0, 0, 0, 0, 0, 0.0, 0, ZG, 0, rho, drho,
                    acc, DM)
         work = mass[:n] * np.einsum("ij,ij->i", vel[:n], acc)  # dEk/dt per particle
         comp = mass[:n] * p / rho[:n] ** 2 * drho  # dEc/dt per particle
@@ -251,8 +251,8 @@ def test_difference_form_shift_fluxes_vanish_for_a_uniform_state():
         for shift_terms in (0, 1):
             drho, acc = np.zeros(n), np.zeros((n, 2))
             ulph.rates(n, allpos, vel, rho, mass, du, grad, minv, mdiag, cls, start, index,
-                       h, 20.0, 1000.0, 0.0, 0.0, 0, 0, 0, shift_terms, 1, form, 0, 0, 0.0, ZG, 0,
-                       rho, drho, acc, DM)
+                       h, 20.0, 1000.0, 0.0, 0.0, 0, 0, 0, shift_terms, 1, form, 0, 0, 0.0, 0,
+                       ZG, 0, rho, drho, acc, DM)
             out.append((drho, acc))
         return out[1][0] - out[0][0], out[1][1] - out[0][1]
 
@@ -288,8 +288,8 @@ def test_velocity_diffusion_ignores_linear_fields_and_damps_noise(esdt):
         for delta_u in (0.0, 0.1):
             drho, acc = np.zeros(n), np.zeros((n, 2))
             ulph.rates(n, allpos, vel, rho, mass, du, grad, minv, mdiag, cls, start, index, h,
-                       20.0, 1000.0, 0.0, 0.0, 0, esdt, 0, 0, 0, 0, 0, 0, delta_u, gradu, 0, rho,
-                       drho, acc, DM)
+                       20.0, 1000.0, 0.0, 0.0, 0, esdt, 0, 0, 0, 0, 0, 0, delta_u, 0, gradu, 0,
+                       rho, drho, acc, DM)
             out.append(acc)
         return out[1] - out[0]
 
@@ -329,7 +329,7 @@ def test_mass_flux_conserves_mass_and_is_the_divergence_of_rho_du(esdt):
         du = du_of(rng, allpos, src, n)
         drho, acc, dm = np.zeros(n), np.zeros((n, 2)), np.full(n, np.nan)
         ulph.rates(n, allpos, 0 * du, rho, mass, du, np.zeros((m, 2)), minv, mdiag, cls,
-                   start, index, h, 20.0, 1000.0, 0.0, 0.0, 0, esdt, 0, 1, 1, 2, 0, 0, 0.0, ZG,
+                   start, index, h, 20.0, 1000.0, 0.0, 0.0, 0, esdt, 0, 1, 1, 2, 0, 0, 0.0, 0, ZG,
                    1, rho, drho, acc, dm)
         return n, h, allpos, mass[:n] / rho[:n], rho[:n], dm
 
