@@ -37,10 +37,11 @@ SHIFT_FLUXES = ("sum", "surface", "diff")
 # particle, "surface" = pairs with a free-surface or vicinity particle
 DELTA_U_SKIPS = ("none", "free", "surface")
 # per-scheme defaults of the options that differ (Scheme.make)
+_ULPH_DEFAULTS = {"cfl": 1.0, "shift_n": 0.4, "mass_flux": True, "delta_u": 0.01,
+                  "delta_u_skip": "free"}
 SCHEME_DEFAULTS = {"delta-plus-sph": {"cfl": 1.5, "shift_n": 4.0, "mass_flux": False,
-                                      "delta_u": 0.0},
-                   "ulph-esdt": {"cfl": 1.0, "shift_n": 0.4, "mass_flux": True, "delta_u": 0.01},
-                   "ulph": {"cfl": 1.0, "shift_n": 0.4, "mass_flux": True, "delta_u": 0.01}}
+                                      "delta_u": 0.0, "delta_u_skip": "none"},
+                   "ulph-esdt": dict(_ULPH_DEFAULTS), "ulph": dict(_ULPH_DEFAULTS)}
 SIDES = ("left", "right", "bottom", "top")
 KINDS = ("periodic", "slip", "noslip", "open")
 LATTICES = ("square", "hex")
@@ -105,11 +106,13 @@ class Scheme:
         (Part 5: without it the shifted particles carry their mass across the fluid, and Em
         drifts by 0.003 E0 per period at Re = 2500) and the velocity diffusion delta_u = 0.01
         (Part 5: without it the inviscid wave feeds grid-scale noise and loses 3 % of its
-        energy per period; with it 0.3 %).
+        energy per period; with it 0.3 %), left out on the pairs with a free-surface
+        particle (Part 6: there the truncated support's first-order <grad u> makes it act on
+        the wave itself; 0.24 % per period).
         """
         d = SCHEME_DEFAULTS.get(name, SCHEME_DEFAULTS["delta-plus-sph"])
-        kw.setdefault("mass_flux", d["mass_flux"])
-        kw.setdefault("delta_u", d["delta_u"])
+        for key in ("mass_flux", "delta_u", "delta_u_skip"):
+            kw.setdefault(key, d[key])
         return cls(name=name, cfl=cfl if cfl > 0 else d["cfl"],
                    shift_n=shift_n if shift_n >= 0 else d["shift_n"], **kw)
 

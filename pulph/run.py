@@ -43,7 +43,8 @@ def plan_lines(sim) -> list[str]:
                         f"strict_inner={sch.strict_inner}, "
                         f"vicinity_shift={sch.vicinity_shift}, shift_flux={sch.shift_flux}, "
                         f"diag_div={sch.diag_div}, u_div_du={sch.u_div_du}, "
-                        f"mass_flux={sch.mass_flux}, delta_u={sch.delta_u:g}")
+                        f"mass_flux={sch.mass_flux}, delta_u={sch.delta_u:g}, "
+                        f"delta_u_skip={sch.delta_u_skip}")
     for r in range(sim.size):
         lines.append(f"  rank {r}: x in [{sim.bounds[r]:.4f}, {sim.bounds[r + 1]:.4f}) m, "
                      f"{counts[r]} particles")
@@ -54,24 +55,31 @@ def plan_lines(sim) -> list[str]:
     visc = ""
     if sim.mu > 0:
         visc = ", viscous " + (sch.viscous if sch.is_ulph else "mc")
-    reads = [name for name, on in (("grad rho", sch.delta > 0), ("du", sch.shifting)) if on]
+    grad_u = sch.is_ulph and sch.delta_u > 0  # <grad u>_j: the ULPH velocity diffusion
+    reads = [name for name, on in (("grad rho", sch.delta > 0), ("du", sch.shifting),
+                                   ("grad u", grad_u)) if on]
     ex = ("exchange " + ", ".join(reads) + " -> ") if reads else ""
     if sch.is_ulph:
-        cls_ex = ("exchange classes -> loop ESDT rows; " if sim.has_free_surface
-                  and sch.strict_inner and sch.shifting else "")
+        esdt_rows = sch.strict_inner and sch.shifting
+        cls_read = esdt_rows or (grad_u and sch.delta_u_skip != "none")
+        cls_ex = ("exchange classes -> " if sim.has_free_surface and cls_read else "")
+        cls_ex += ("loop ESDT rows; " if sim.has_free_surface and esdt_rows else "")
+        cls_ex = cls_ex.replace("-> ", "; ") if cls_ex.endswith("-> ") else cls_ex
         once = (fs + cls_ex + "loop moments (M^-1" + (", M' near the surface" if sch.m_prime
                                                         else "")
                 + (f", isotropic blend {sch.m_iso:g}" if sch.m_iso > 0 else "")
                 + ") -> exchange M^-1")
-        gu = ("loop velocity gradient -> exchange grad u -> " if sch.delta_u > 0 else "")
-        body = ("loop prepare (ULPH grad rho, shifting du"
-                + (", ESDT" if sch.name == "ulph-esdt" else "") + ") -> " + ex + gu
+        body = ("loop prepare (ULPH grad rho, shifting du" + (", grad u" if grad_u else "")
+                + (", ESDT" if sch.name == "ulph-esdt" else "") + ") -> " + ex
                 + "loop rates (continuity, momentum" + visc
                 + (", mass flux" if sim.evolve_mass else "") + ")")
     else:
         once = fs.rstrip("; ")
         body = ("loop prepare (L-corrected grad rho, shifting du) -> " + ex
                 + "loop rates (continuity, momentum" + visc + ")")
+    probes = (", free-surface elevation at x = " + ", ".join(f"{x:g}" for x in sim.probes)
+              + " m" if len(sim.probes) else "")
+    lines.append(f"per sample: energies{probes} (one Allreduce)")
     state = "pos/vel/rho/mass" if sim.evolve_mass else "pos/vel/rho"
     lines.append(f"per RK4 stage (x4): exchange {state} -> ghosts -> "
                  + (f"[stage 1 only: {once}] -> " if once else "") + body)

@@ -7,7 +7,7 @@ from mpi4py import MPI
 
 from pulph.case import build_case
 from pulph.neighbours.cells import neighbour_lists
-from pulph.physics import ulph
+from pulph.physics import freesurface, ulph
 from pulph.physics.freesurface import INNER
 from pulph.simulation import Simulation
 from tests.support import lattice
@@ -306,6 +306,46 @@ def test_velocity_diffusion_ignores_linear_fields_and_damps_noise(esdt):
     if esdt:  # the symmetric pair matrix makes the pair force antisymmetric
         assert np.abs((mass[:n, None] * a).sum(axis=0)).max() < 1e-10 * np.abs(
             mass[:n, None] * a).sum()
+
+
+def test_velocity_diffusion_skip_leaves_out_free_surface_pairs_symmetrically():
+    """delta_u_skip = free (du_skip 1): a row marked free surface gets no velocity
+    diffusion, a row with no free-surface neighbour gets exactly what it got before, and
+    the pair force stays antisymmetric (momentum conserved to round-off)."""
+    rng, n, h, allpos, src, start, index = _periodic_box(11)
+    m = len(allpos)
+    rho, mass = np.full(m, 1000.0), np.full(m, 1000.0)
+    inner = np.zeros(m, np.int8)
+    minv, full, mdiag = np.zeros((m, 3)), np.zeros((m, 3)), np.ones(n)
+    ulph.moments(n, allpos[:m], rho, mass, start, index, h, inner, 0.5, 1, 0.0, minv, full,
+                 mdiag)
+    minv[n:], full[n:] = minv[src[n:]], full[src[n:]]
+    vel = rng.normal(size=(n, 2))[src]
+    gradu = np.zeros((m, 4))
+    ulph.prepare(n, allpos, vel, rho, mass, start, index, h, ulph.chi_table(h, 1.0, 0.2, 0.4),
+                 0.0, 1, inner, np.full(m, np.inf), minv, full, full, 1, 0.0,
+                 np.ones(m, np.int8), np.zeros((m, 2)), 0, np.zeros((m, 2)), np.zeros((m, 2)),
+                 gradu)
+    gradu[n:] = gradu[src[n:]]
+    band = (allpos[:n, 1] > 7.0) & (allpos[:n, 1] < 8.5)  # a "free surface" band
+    cls = np.where(band, freesurface.FREE, freesurface.INNER).astype(np.int8)[src]
+
+    def acc_of(delta_u, skip):
+        drho, acc = np.zeros(n), np.zeros((n, 2))
+        ulph.rates(n, allpos, vel, rho, mass, np.zeros((m, 2)), np.zeros((m, 2)), minv, mdiag,
+                   cls, start, index, h, 20.0, 1000.0, 0.0, 0.0, 0, 1, 0, 0, 0, 0, 0, 0,
+                   delta_u, skip, gradu, 0, rho, drho, acc, DM)
+        return acc
+
+    base = acc_of(0.0, 0)
+    a_all, a_skip = acc_of(0.1, 0) - base, acc_of(0.1, 1) - base
+    assert np.abs(a_all[band]).min() > 0 and np.all(a_skip[band] == 0.0)
+    d = np.abs(allpos[:n, 1, None] - np.array([7.0, 8.5])).min(axis=1)
+    far = ~band & (d > 2 * h + 0.2)  # no band particle within the support
+    assert far.sum() > 50
+    np.testing.assert_array_equal(a_skip[far], a_all[far])
+    assert np.abs(a_skip[~band & ~far]).max() > 0  # the band's neighbours: partly skipped
+    assert np.abs(a_skip.sum(axis=0)).max() < 1e-10 * np.abs(a_skip).sum()
 
 
 @pytest.mark.parametrize("esdt", [0, 1])

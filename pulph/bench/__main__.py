@@ -1,0 +1,63 @@
+"""``python -m pulph.bench paper [--part fig3|table1|errorcost]... [--budget MIN] [--force]
+[--plan]``: run (or reuse) the runs of the paper's study and write its figures and tables
+under ``bench/results/paper/``. See :mod:`pulph.bench.paper`.
+
+The runs are taken in the order fig3, table1, errorcost (coarse cells first) while their
+estimated time fits the budget (default 60 min of new runs; 0 = no limit); the plan says
+which runs are left out. Summaries already in ``bench/results/paper/runs/`` are reused
+unless ``--force``. The figures and tables are written from whatever summaries exist.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+
+PARTS = ("fig3", "table1", "errorcost")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m pulph.bench", description=__doc__.split("\n")[0])
+    sub = ap.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("paper", help="the seed paper's Figure 3, Table 1 and error-cost grid")
+    p.add_argument("--part", action="append", choices=PARTS,
+                   help="run and write only these parts (repeatable; default all)")
+    p.add_argument("--budget", type=float, default=60.0,
+                   help="minutes of new runs to start (estimated); 0 = no limit")
+    p.add_argument("--force", action="store_true", help="rerun even if a summary exists")
+    p.add_argument("--plan", action="store_true", help="list the runs and estimates, run none")
+    args = ap.parse_args(argv)
+    if args.budget < 0:
+        ap.error(f"--budget={args.budget} must be >= 0")
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(message)s", datefmt="%H:%M:%S")
+    from pulph.bench import paper
+    from pulph.bench.runner import RESULTS, covered, load_summary, run_plan
+
+    parts = args.part or list(PARTS)
+    makers = {"fig3": (paper.fig3_specs, paper.write_fig3),
+              "table1": (paper.table1_specs, paper.write_table1),
+              "errorcost": (paper.errorcost_specs, paper.write_errorcost)}
+    specs = [s for part in parts for s in makers[part][0]()]
+    if args.plan:
+        total = 0.0
+        for s in specs:
+            done = load_summary(s) is not None and not args.force
+            if covered(s, specs):
+                sys.stdout.write(f"longer run  {s.key}\n")
+                continue
+            est = s.estimate_seconds()
+            total += 0 if done else est
+            sys.stdout.write(f"{'done' if done else f'{est / 60:5.1f} min'}  {s.key}\n")
+        sys.stdout.write(f"new runs: {total / 60:.0f} min estimated\n")
+        return 0
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    res = run_plan(specs, args.force, args.budget * 60.0)
+    for part in parts:
+        for path in makers[part][1](res):
+            logging.getLogger("pulph.bench").info("wrote %s", path)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
