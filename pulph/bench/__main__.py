@@ -53,9 +53,11 @@ def main(argv=None) -> int:
         return 0
     RESULTS.mkdir(parents=True, exist_ok=True)
     res = run_plan(specs, args.force, args.budget * 60.0)
-    for part in parts:
-        for path in makers[part][1](res):
-            logging.getLogger("pulph.bench").info("wrote %s", path)
+    written = [p for part in parts for p in makers[part][1](res)]
+    if set(parts) == set(PARTS):  # the claims read every part
+        written += paper.write_claims(res)
+    for path in written:
+        logging.getLogger("pulph.bench").info("wrote %s", path)
     return 0
 
 

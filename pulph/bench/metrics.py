@@ -34,13 +34,14 @@ def energy_error(t, em, ref_t, ref_em, period, periods):
     return worst, rows
 
 
-def phase_error(t, ek, ref_t, ref_ek, period, t_max=None):
-    """Max over the Ek peaks up to t_max of |t_peak - t_peak,ref| / T, each numerical peak
+def phase_error(t, ek, ref_t, ref_ek, period, t_max=None, floor=0.05):
+    """Max over the Ek peaks (above ``floor``) up to t_max of |t_peak - t_peak,ref| / T, each
+    numerical peak
     paired with the reference peak nearest to it (they come every T/2; a pairing further
     than T/4 apart is not a pairing and counts as T/4). NaN without peaks."""
     t_max = t[-1] if t_max is None else t_max
-    num = ek_peaks(t, ek)
-    ref = ek_peaks(ref_t, ref_ek)
+    num = ek_peaks(t, ek, floor)
+    ref = ek_peaks(ref_t, ref_ek, 0.5 * floor)
     num = num[num[:, 0] <= t_max + 1e-9 * period]
     if not len(num) or not len(ref):
         return float("nan")

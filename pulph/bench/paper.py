@@ -51,9 +51,11 @@ def table1_specs() -> list[Spec]:
 
 
 def errorcost_specs() -> list[Spec]:
-    # coarse first: the cheap cells fill the table before the expensive ones
+    # coarse first, so that the cheap cells fill the table before the expensive ones; at
+    # each dx the paper's two schemes before plain ulph, which a time budget leaves out first
+    order = ("ulph-esdt", "delta-plus-sph", "ulph")
     return [Spec(s, h, dx, re, periods=EC_PERIODS) for dx in sorted(EC_DX, reverse=True)
-            for re in EC_RE for s in EC_SCHEMES for h in EC_H]
+            for s in order for re in EC_RE for h in EC_H]
 
 
 def _re_label(re: float) -> str:
@@ -288,3 +290,68 @@ def write_errorcost(res: dict[str, dict]) -> list[Path]:
     fig.savefig(png, dpi=100)
     plt.close(fig)
     return [md, csv_path, png]
+
+
+def _last_peak(r: dict, re: float):
+    """(t/T, Ek/E0, reference Ek/E0 peak) of the run's last Ek peak, or None."""
+    from pulph.bench.metrics import ek_peaks
+
+    cv = r.get("curves")
+    if not cv:
+        return None
+    T = wave_period()
+    pk = ek_peaks(np.asarray(cv["t_T"]) * T, np.asarray(cv["ek"]), floor=0.01)
+    if not len(pk):
+        return None
+    t, ek = pk[-1]
+    rt, rek, _, _ = _reference(re, t + T)
+    near = np.abs(rt - t) < 0.25 * T
+    return t / T, float(ek), float(rek[near].max())
+
+
+def write_claims(res: dict[str, dict]) -> list[Path]:
+    """The numbers behind each of the paper's four claims (Markdown), from the Figure 3
+    runs, Table 1 and the error-cost cells that exist."""
+    lines = ["Numbers for the paper's claims, from the summaries in `runs/` (commits in each).",
+             "", "Figure 3 runs (dx = H/100, L = 1 m, 2 ranks, 10T): max over whole periods of "
+             "|Em/E0 - reference|, and the last Ek peak against the reference's:", "",
+             "| case | scheme | h/dx | max \\|Em/E0 - ref\\| | Em/E0 - ref at the end | "
+             "last Ek peak (t/T) | reference peak |", "|---|---|---|---|---|---|---|"]
+    for re in FIG3_RE:
+        for s, h in FIG3_SCHEMES:
+            r = res.get(Spec(s, h, 0.01, re, periods=10.0).key)
+            if not r or "whole_periods" not in r:
+                lines.append(f"| {_re_label(re)} | {s} | {h:g} | not run | | | |")
+                continue
+            end = r["whole_periods"][-1]
+            pk = _last_peak(r, re)
+            pk_txt = f"{pk[1]:.3f} ({pk[0]:.2f}) | {pk[2]:.3f}" if pk else " | "
+            lines.append(f"| {_re_label(re)} | {s} | {h:g} | {r['em_error']:.4f} | "
+                         f"{end['Em_E0'] - end['reference']:+.4f} ({end['t_T']:.2f}T) | "
+                         f"{pk_txt} |")
+    lines += ["", "Cheapest error-cost cell (5T, wall time per period on 2 ranks) of each "
+              "scheme reaching a given max |Em/E0 - ref|:", "",
+              "| case | tolerance | scheme | cell | wall/period [s] | Em error |",
+              "|---|---|---|---|---|---|"]
+    for re in EC_RE:
+        for tol in (0.02, 0.01, 0.005):
+            for s in EC_SCHEMES:
+                best = None
+                for sp in errorcost_specs():
+                    r = res.get(sp.key)
+                    if (sp.scheme != s or sp.re != re or not r or r.get("status") != "ok"
+                            or "em_error" not in r or not r["em_error"] <= tol):
+                        continue
+                    if best is None or r["wall_per_period_s"] < best[1]["wall_per_period_s"]:
+                        best = (sp, r)
+                if best is None:
+                    lines.append(f"| {_re_label(re)} | {tol:g} | {s} | none of the cells run "
+                                 "| | |")
+                else:
+                    sp, r = best
+                    lines.append(f"| {_re_label(re)} | {tol:g} | {s} | h={sp.h_dx:g}dx, "
+                                 f"H/{round(1 / sp.dx)} | {r['wall_per_period_s']:.1f} | "
+                                 f"{r['em_error']:.4f} |")
+    md = RESULTS / "claims.md"
+    md.write_text("\n".join(lines) + "\n")
+    return [md]

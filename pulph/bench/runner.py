@@ -11,6 +11,7 @@ diagnostics; its summary says when it stopped.
 
 from __future__ import annotations
 
+import functools
 import json
 import logging
 import math
@@ -114,7 +115,7 @@ def load_summary(spec: Spec, longer=()) -> dict | None:
     None."""
     path = SUMMARIES / f"{spec.key}.json"
     if path.exists():
-        return json.loads(path.read_text())
+        return refresh(json.loads(path.read_text()))
     if spec.steps:
         return None
     for p in sorted({10.0, 20.0, *(o.periods for o in longer)}):
@@ -123,6 +124,16 @@ def load_summary(spec: Spec, longer=()) -> dict | None:
             if longer.exists():
                 return trim(json.loads(longer.read_text()), spec.periods)
     return None
+
+
+def refresh(summary: dict) -> dict:
+    """The summary with its error measures recomputed from its curves (so that stored runs
+    follow the current definitions in metrics.py)."""
+    c = summary.get("curves")
+    if c and summary.get("status") == "ok":
+        summary.update(_metrics({k: np.asarray(v) for k, v in c.items()}, summary["re"],
+                                summary["spec"]["periods"]))
+    return summary
 
 
 def trim(summary: dict, periods: float) -> dict:
@@ -142,11 +153,18 @@ def trim(summary: dict, periods: float) -> dict:
 
 
 def _reference(re: float, t_end: float):
+    """Linear reference (t [s], Ek/E0, Em/E0, eta/A) to at least t_end (in whole periods,
+    cached: every run of a Re shares one solve)."""
+    return _reference_periods(float(re), int(math.ceil(t_end / wave_period())) + 1)
+
+
+@functools.lru_cache(maxsize=16)
+def _reference_periods(re: float, periods: int):
     from pulph.reference import linear_ivp
 
     k = 2.0 * math.pi
     nu = 0.0 if math.isinf(re) else H * math.sqrt(G * H) / re
-    return linear_ivp(k, H, nu, 0.05 * H, t_end, G)
+    return linear_ivp(k, H, nu, 0.05 * H, periods * wave_period(), G)
 
 
 def _metrics(curves: dict, re: float, periods: float) -> dict:
