@@ -1,7 +1,8 @@
 """Run standing-wave configurations under mpirun, summarise them, reuse what is done.
 
 A :class:`Spec` names one run (scheme, h/dx, dx, Re, periods, length, ranks, steps).
-:func:`execute` runs it as ``mpirun -n RANKS python -m pulph standing_wave ...`` into
+:func:`execute` runs it as ``mpirun -n RANKS python -m pulph standing_wave ...`` (the
+launcher is ``$PULPH_BENCH_LAUNCHER`` when set, e.g. ``srun``) into
 ``runs/bench/paper/<key>/`` (not in git) and writes its summary, with the commit that
 produced it, to ``bench/results/paper/runs/<key>.json`` (in git; small). A summary that
 exists is reused unless ``force``; so is a longer run of the same configuration (a 5T
@@ -16,6 +17,7 @@ import json
 import logging
 import math
 import os
+import shlex
 import subprocess
 import sys
 import time
@@ -95,6 +97,12 @@ def wave_period() -> float:
     """Inviscid period T [s] of the standing wave (wavelength 1 m, depth H)."""
     k = 2.0 * math.pi
     return 2.0 * math.pi / math.sqrt(G * k * math.tanh(k * H))
+
+
+def launcher() -> list[str]:
+    """The MPI launcher: $PULPH_BENCH_LAUNCHER (e.g. "srun" in a job), else Open MPI's
+    mpirun with --oversubscribe (3 ranks on a 2-core laptop)."""
+    return shlex.split(os.environ.get("PULPH_BENCH_LAUNCHER", "mpirun --oversubscribe"))
 
 
 def git_commit() -> str:
@@ -214,8 +222,8 @@ def execute(spec: Spec, force: bool = False) -> dict:
             return have
     out = RUNS / spec.key
     out.mkdir(parents=True, exist_ok=True)
-    cmd = ["mpirun", "--oversubscribe", "-n", str(spec.ranks), sys.executable, "-m",
-           "pulph", *spec.args(), "--out", str(out)]
+    cmd = [*launcher(), "-n", str(spec.ranks), sys.executable, "-m", "pulph", *spec.args(),
+           "--out", str(out)]
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     commit = git_commit()
     t0 = time.monotonic()

@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 
-from pulph.bench.metrics import energy_error, ek_peaks, phase_error
+from pulph.bench.metrics import ek_peaks, energy_error, phase_error
 from pulph.bench.paper import convergence_order, pareto
 
 T = 0.8
