@@ -5,7 +5,8 @@ under ``bench/results/paper/``. See :mod:`pulph.bench.paper`.
 The runs are taken in the order fig3, table1, errorcost (coarse cells first) while their
 estimated time fits the budget (default 60 min of new runs; 0 = no limit); the plan says
 which runs are left out. Summaries already in ``bench/results/paper/runs/`` are reused
-unless ``--force``. The figures and tables are written from whatever summaries exist.
+unless ``--force``. The figures and tables of the parts run are written from whatever
+summaries exist, and ``claims.md`` (the numbers behind the paper's four claims) from all.
 """
 
 from __future__ import annotations
@@ -54,8 +55,10 @@ def main(argv=None) -> int:
     RESULTS.mkdir(parents=True, exist_ok=True)
     res = run_plan(specs, args.force, args.budget * 60.0)
     written = [p for part in parts for p in makers[part][1](res)]
-    if set(parts) == set(PARTS):  # the claims read every part
-        written += paper.write_claims(res)
+    # the claims read every part: the stored summaries of the parts not run here too
+    everything = [s for part in PARTS for s in makers[part][0]()]
+    stored = {s.key: load_summary(s, everything) for s in everything}
+    written += paper.write_claims({k: v for k, v in stored.items() if v} | res)
     for path in written:
         logging.getLogger("pulph.bench").info("wrote %s", path)
     return 0
