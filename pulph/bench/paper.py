@@ -156,7 +156,8 @@ def write_table1(res: dict[str, dict]) -> list[Path]:
             per[(n, s)] = (a["wall_s"], b["wall_s"], wpp)
             out["rows"].append({"ranks": n, "scheme": s, "h_dx": h, "wall_100": a["wall_s"],
                                 "wall_1000": b["wall_s"], "dt": b["dt"],
-                                "wall_per_period": wpp, "commit": b["commit"]})
+                                "wall_per_period": wpp, "commit": b["commit"],
+                                "threads": b.get("threads_per_rank")})
             lines.append(f"| {n} | {s} | {h:g} | {a['wall_s']:.2f} | {b['wall_s']:.1f} | "
                          f"{b['ms_per_step']:.1f} | {b['dt']:.3g} | {wpp:.1f} |")
     lines += ["", "| ranks | ratio 100 steps | ratio 1000 steps | ratio per period |",
@@ -167,9 +168,12 @@ def write_table1(res: dict[str, dict]) -> list[Path]:
             r = [u[i] / d[i] for i in range(3)]
             out[f"ratio_n{n}"] = r
             lines.append(f"| {n} | {r[0]:.2f} | {r[1]:.2f} | {r[2]:.2f} |")
+    threads = sorted({f"{r['ranks']} rank(s): {r['threads']} Numba thread(s) per rank"
+                      for r in out["rows"] if r.get("threads")})
     head = ["ulph-esdt h = 1.35dx against delta-plus-sph h = 2dx, L = 2 m, dx = H/100 "
             "(20 000 particles), inviscid; wall time of the stepping (Numba compilation "
-            "excluded); 1 rank uses 2 Numba threads, 2 ranks 1 each. Commits: "
+            "excluded); " + ("; ".join(threads) or "threads not recorded")
+            + " (Open MPI binds each rank to a core). Commits: "
             + ", ".join(out["commits"]) + ". The paper's ratio is 0.87.", ""]
     md = RESULTS / "table1.md"
     md.write_text("\n".join(head + lines) + "\n")

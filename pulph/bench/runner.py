@@ -17,6 +17,7 @@ import json
 import logging
 import math
 import os
+import re
 import shlex
 import subprocess
 import sys
@@ -136,7 +137,12 @@ def load_summary(spec: Spec, longer=()) -> dict | None:
 
 def refresh(summary: dict) -> dict:
     """The summary with its error measures recomputed from its curves (so that stored runs
-    follow the current definitions in metrics.py)."""
+    follow the current definitions in metrics.py), and the Numba threads per rank from the
+    run's log where the summary predates that field."""
+    log_file = RUNS / summary["key"] / "stdout.txt"
+    if "threads_per_rank" not in summary and log_file.exists():
+        m = re.search(r"(\d+) Numba thread", log_file.read_text())
+        summary["threads_per_rank"] = int(m.group(1)) if m else None
     c = summary.get("curves")
     if c and summary.get("status") == "ok":
         summary.update(_metrics({k: np.asarray(v) for k, v in c.items()}, summary["re"],
@@ -237,6 +243,8 @@ def execute(spec: Spec, force: bool = False) -> dict:
         status = "ok" if res.returncode == 0 else (res.stderr.strip().splitlines()
                                                    or ["unstable"])[-1]
         s = summarise(spec, out, status, commit)
+        m = re.search(r"(\d+) Numba thread", res.stdout + res.stderr)
+        s["threads_per_rank"] = int(m.group(1)) if m else None
     s["elapsed_s"] = round(time.monotonic() - t0, 1)
     SUMMARIES.mkdir(parents=True, exist_ok=True)
     tmp = SUMMARIES / f".{spec.key}.json.tmp"
