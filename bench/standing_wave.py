@@ -26,6 +26,8 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from pulph.bench.metrics import ek_peaks
+
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "bench" / "results"
 RUNS = ROOT / "runs" / "bench"
@@ -55,19 +57,6 @@ def git_commit() -> str:
                                        text=True).strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
-
-
-def ek_peaks(t, ek):
-    """Local maxima of Ek(t) above 0.2 (units of E0), refined by a parabola through the
-    three samples around each: list of (time [s], Ek/E0)."""
-    out = []
-    for i in range(1, len(t) - 1):
-        if ek[i] > 0.2 and ek[i] > ek[i - 1] and ek[i] >= ek[i + 1]:
-            a, b, c = ek[i - 1], ek[i], ek[i + 1]
-            curv = a - 2 * b + c
-            off = 0.5 * (a - c) / curv if curv < 0 else 0.0
-            out.append((t[i] + off * (t[i + 1] - t[i]), b - 0.25 * (a - c) * off))
-    return out
 
 
 def run_one(label, re, periods, h_dx, ranks, scheme, dx, force, lattice="square"):

@@ -50,3 +50,15 @@ def phase_error(t, ek, ref_t, ref_ek, period, t_max=None, floor=0.05):
         d = float(np.min(np.abs(ref[:, 0] - tp))) / period
         worst = max(worst, min(d, 0.25))
     return worst
+
+
+def peak_error(t, ek, ref_t, ref_ek, period, floor=0.05):
+    """Max over the Ek peaks (above ``floor``) of |Ek_peak - Ek_peak,ref|, each paired with
+    the nearest reference peak: the error of the wave's own energy, which Em also holds
+    with whatever has left the wave (noise, a settling column). NaN without peaks."""
+    num = ek_peaks(t, ek, floor)
+    ref = ek_peaks(ref_t, ref_ek, 0.5 * floor)
+    if not len(num) or not len(ref):
+        return float("nan")
+    k = np.abs(ref[:, 0][None, :] - num[:, 0][:, None]).argmin(axis=1)
+    return float(np.max(np.abs(num[:, 1] - ref[k, 1])))

@@ -217,7 +217,8 @@ def write_errorcost(res: dict[str, dict]) -> list[Path]:
             cell["note"] = r["status"]
         else:
             cell.update(wall_per_period=r["wall_per_period_s"], em_error=r["em_error"],
-                        phase_error=r["phase_error"], commit=r["commit"],
+                        phase_error=r["phase_error"], peak_error=r.get("peak_error"),
+                        commit=r["commit"],
                         n_particles=r["n_particles"])
             if r["status"] != "ok":
                 cell["note"] = f"unstable at t = {r['stopped_t_T']:.2f}T: {r['status']}"
@@ -226,7 +227,7 @@ def write_errorcost(res: dict[str, dict]) -> list[Path]:
         cells.append(cell)
     csv_path = RESULTS / "errorcost.csv"
     cols = ["scheme", "h_dx", "dx", "re", "n_particles", "wall_per_period", "em_error",
-            "phase_error", "commit", "note"]
+            "phase_error", "peak_error", "commit", "note"]
     with csv_path.open("w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=cols)
         w.writeheader()
@@ -234,19 +235,21 @@ def write_errorcost(res: dict[str, dict]) -> list[Path]:
             w.writerow({k: c.get(k, "") for k in cols})
     lines = [f"Standing wave, L = 1 m, {EC_PERIODS:g} periods, 2 ranks. Em error = max over "
              "whole periods of |Em/E0 - linear reference|; phase error = max over the Ek "
-             "peaks of |t_peak - t_peak,ref| / T. Commits: "
+             "peaks of |t_peak - t_peak,ref| / T; peak error = max over the Ek peaks of "
+             "|Ek_peak - Ek_peak,ref| (the wave's own energy: Em also holds what has left "
+             "the wave, and a settling column lowers it). Commits: "
              + ", ".join(sorted({c['commit'] for c in cells if 'commit' in c})), "",
-             "| case | scheme | h/dx | dx | wall/period [s] | Em error | phase error | note |",
-             "|---|---|---|---|---|---|---|---|"]
+             "| case | scheme | h/dx | dx | wall/period [s] | Em error | phase error | "
+             "peak error | note |", "|---|---|---|---|---|---|---|---|---|"]
     for c in cells:
         if "em_error" in c:
             lines.append(f"| {_re_label(c['re'])} | {c['scheme']} | {c['h_dx']:g} | "
                          f"H/{round(1 / c['dx'])} | {c['wall_per_period']:.1f} | "
                          f"{c['em_error']:.4f} | {c['phase_error']:.4f} | "
-                         f"{c.get('note', '')} |")
+                         f"{c['peak_error']:.4f} | {c.get('note', '')} |")
         else:
             lines.append(f"| {_re_label(c['re'])} | {c['scheme']} | {c['h_dx']:g} | "
-                         f"H/{round(1 / c['dx'])} | | | | {c['note']} |")
+                         f"H/{round(1 / c['dx'])} | | | | | {c['note']} |")
     lines += ["", "Convergence order (slope of log error against log dx over the dx run), "
               "Em error / phase error:", "", "| case | scheme | h/dx | Em | phase |",
               "|---|---|---|---|---|"]

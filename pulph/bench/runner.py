@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pulph.bench.metrics import energy_error, phase_error
+from pulph.bench.metrics import energy_error, peak_error, phase_error
 
 ROOT = Path(__file__).resolve().parents[2]
 RESULTS = ROOT / "bench" / "results" / "paper"
@@ -188,7 +188,8 @@ def _metrics(curves: dict, re: float, periods: float) -> dict:
     rt, rek, rem, _ = _reference(re, (t_T[-1] + 1.0) * T)
     worst, rows = energy_error(t_T * T, np.asarray(curves["em"]), rt, rem, T, periods)
     ph = phase_error(t_T * T, np.asarray(curves["ek"]), rt, rek, T)
-    return {"em_error": worst, "phase_error": ph,
+    pk = peak_error(t_T * T, np.asarray(curves["ek"]), rt, rek, T)
+    return {"em_error": worst, "phase_error": ph, "peak_error": pk,
             "whole_periods": [{"t_T": round(float(a), 4), "Em_E0": round(float(b), 6),
                                "reference": round(float(c), 6)} for a, b, c in rows]}
 

@@ -48,3 +48,13 @@ def test_convergence_order_and_pareto_front():
     assert math.isnan(convergence_order(dx, [1.0, float("nan"), None]))
     pts = [(1.0, 0.5), (2.0, 0.6), (3.0, 0.1), (0.5, 0.9), (4.0, 0.2)]
     assert pareto(pts) == [3, 0, 2]
+
+
+def test_peak_error_is_the_worst_peak_energy():
+    from pulph.bench.metrics import peak_error
+
+    t = np.linspace(0, 5 * T, 201)
+    ref_t = np.linspace(0, 6 * T, 12001)
+    damped = _ek(t, decay=0.02 / T)  # peaks exp(-0.02 t/T): the last (4.5T) is the worst
+    err = peak_error(t, damped, ref_t, _ek(ref_t), T)
+    assert abs(err - (1 - math.exp(-0.02 * 4.5))) < 2e-3, err
