@@ -323,19 +323,21 @@ def write_claims(res: dict[str, dict]) -> list[Path]:
              "", "Figure 3 runs (dx = H/100, L = 1 m, 2 ranks, 10T): max over whole periods of "
              "|Em/E0 - reference|, and the last Ek peak against the reference's:", "",
              "| case | scheme | h/dx | max \\|Em/E0 - ref\\| | Em/E0 - ref at the end | "
-             "last Ek peak (t/T) | reference peak |", "|---|---|---|---|---|---|---|"]
+             "last Ek peak (t/T) | reference peak | max \\|Ek peak - ref\\| | phase error "
+             "[T] |", "|---|---|---|---|---|---|---|---|---|"]
     for re in FIG3_RE:
         for s, h in FIG3_SCHEMES:
             r = res.get(Spec(s, h, 0.01, re, periods=10.0).key)
             if not r or "whole_periods" not in r:
-                lines.append(f"| {_re_label(re)} | {s} | {h:g} | not run | | | |")
+                lines.append(f"| {_re_label(re)} | {s} | {h:g} | not run | | | | | |")
                 continue
             end = r["whole_periods"][-1]
             pk = _last_peak(r, re)
             pk_txt = f"{pk[1]:.3f} ({pk[0]:.2f}) | {pk[2]:.3f}" if pk else " | "
             lines.append(f"| {_re_label(re)} | {s} | {h:g} | {r['em_error']:.4f} | "
                          f"{end['Em_E0'] - end['reference']:+.4f} ({end['t_T']:.2f}T) | "
-                         f"{pk_txt} |")
+                         f"{pk_txt} | {r.get('peak_error', float('nan')):.4f} | "
+                         f"{r['phase_error']:.4f} |")
     lines += ["", "Cheapest error-cost cell (5T, wall time per period on 2 ranks) of each "
               "scheme reaching a given max |Em/E0 - ref|:", "",
               "| case | tolerance | scheme | cell | wall/period [s] | Em error |",
