@@ -338,29 +338,32 @@ def write_claims(res: dict[str, dict]) -> list[Path]:
                          f"{end['Em_E0'] - end['reference']:+.4f} ({end['t_T']:.2f}T) | "
                          f"{pk_txt} | {r.get('peak_error', float('nan')):.4f} | "
                          f"{r['phase_error']:.4f} |")
-    lines += ["", "Cheapest error-cost cell (5T, wall time per period on 2 ranks) of each "
-              "scheme reaching a given max |Em/E0 - ref|:", "",
-              "| case | tolerance | scheme | cell | wall/period [s] | Em error |",
-              "|---|---|---|---|---|---|"]
-    for re in EC_RE:
-        for tol in (0.02, 0.01, 0.005):
-            for s in EC_SCHEMES:
-                best = None
-                for sp in errorcost_specs():
-                    r = res.get(sp.key)
-                    if (sp.scheme != s or sp.re != re or not r or r.get("status") != "ok"
-                            or "em_error" not in r or not r["em_error"] <= tol):
-                        continue
-                    if best is None or r["wall_per_period_s"] < best[1]["wall_per_period_s"]:
-                        best = (sp, r)
-                if best is None:
-                    lines.append(f"| {_re_label(re)} | {tol:g} | {s} | none of the cells run "
-                                 "| | |")
-                else:
-                    sp, r = best
-                    lines.append(f"| {_re_label(re)} | {tol:g} | {s} | h={sp.h_dx:g}dx, "
-                                 f"H/{round(1 / sp.dx)} | {r['wall_per_period_s']:.1f} | "
-                                 f"{r['em_error']:.4f} |")
+    for metric, name in (("em_error", "max |Em/E0 - ref|"),
+                         ("peak_error", "max |Ek peak - ref| (the wave's own energy)")):
+        lines += ["", f"Cheapest error-cost cell (5T, wall time per period on 2 ranks) of each "
+                  f"scheme reaching a given {name}:", "",
+                  "| case | tolerance | scheme | cell | wall/period [s] | error |",
+                  "|---|---|---|---|---|---|"]
+        for re in EC_RE:
+            for tol in (0.05, 0.02, 0.01):
+                for s in EC_SCHEMES:
+                    best = None
+                    for sp in errorcost_specs():
+                        r = res.get(sp.key)
+                        if (sp.scheme != s or sp.re != re or not r or r.get("status") != "ok"
+                                or not r.get(metric, math.nan) <= tol):
+                            continue
+                        if best is None or (r["wall_per_period_s"]
+                                            < best[1]["wall_per_period_s"]):
+                            best = (sp, r)
+                    if best is None:
+                        lines.append(f"| {_re_label(re)} | {tol:g} | {s} | no cell run reaches it "
+                                     "| | |")
+                    else:
+                        sp, r = best
+                        lines.append(f"| {_re_label(re)} | {tol:g} | {s} | h={sp.h_dx:g}dx, "
+                                     f"H/{round(1 / sp.dx)} | {r['wall_per_period_s']:.1f} | "
+                                     f"{r[metric]:.4f} |")
     md = RESULTS / "claims.md"
     md.write_text("\n".join(lines) + "\n")
     return [md]
