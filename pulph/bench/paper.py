@@ -251,8 +251,9 @@ def write_errorcost(res: dict[str, dict]) -> list[Path]:
             lines.append(f"| {_re_label(c['re'])} | {c['scheme']} | {c['h_dx']:g} | "
                          f"H/{round(1 / c['dx'])} | | | | | {c['note']} |")
     lines += ["", "Convergence order (slope of log error against log dx over the dx run), "
-              "Em error / phase error:", "", "| case | scheme | h/dx | Em | phase |",
-              "|---|---|---|---|---|"]
+              "Em error / phase error / Ek-peak error, and the number of dx it rests on:", "",
+              "| case | scheme | h/dx | Em | phase | Ek peak | dx run |",
+              "|---|---|---|---|---|---|---|"]
     orders = []
     for re in EC_RE:
         for s in EC_SCHEMES:
@@ -263,9 +264,11 @@ def write_errorcost(res: dict[str, dict]) -> list[Path]:
                 dxs = [c["dx"] for c in sel]
                 oe = convergence_order(dxs, [c["em_error"] for c in sel])
                 op = convergence_order(dxs, [c["phase_error"] for c in sel])
+                ok = convergence_order(dxs, [c.get("peak_error") for c in sel])
                 orders.append({"re": re, "scheme": s, "h_dx": h, "em": oe, "phase": op,
-                               "points": len(sel)})
-                lines.append(f"| {_re_label(re)} | {s} | {h:g} | {oe:.2f} | {op:.2f} |")
+                               "peak": ok, "points": len(sel)})
+                lines.append(f"| {_re_label(re)} | {s} | {h:g} | {oe:.2f} | {op:.2f} | "
+                             f"{ok:.2f} | {len(sel)} |")
     md = RESULTS / "errorcost.md"
     md.write_text("\n".join(lines) + "\n")
     (RESULTS / "errorcost_orders.json").write_text(json.dumps(orders, indent=1) + "\n")
