@@ -37,9 +37,9 @@ G, H = 9.81, 1.0
 
 log = logging.getLogger("pulph.bench")
 
-# wall seconds per particle-step on 2 ranks of this machine at h = 1.35dx (bench/
-# scheme_cost.py, session 5), scaled by (h/dx)^2 for the neighbour count; only for ETAs
-COST_PER_PARTICLE_STEP = {"ulph-esdt": 2.5e-6, "ulph": 2.4e-6, "delta-plus-sph": 1.95e-6}
+# wall seconds per particle-step on 2 ranks of this machine at h = 1.35dx (the Figure 3
+# runs, session 6), scaled by (h/dx)^2 for the neighbour count; only for ETAs
+COST_PER_PARTICLE_STEP = {"ulph-esdt": 2.8e-6, "ulph": 2.7e-6, "delta-plus-sph": 2.15e-6}
 STEP_OVERHEAD = 1.5e-3  # s per step: exchanges, reductions, Python
 
 
