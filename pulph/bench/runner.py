@@ -82,10 +82,14 @@ class Spec:
         return wave_period()
 
     def n_steps(self) -> int:
+        """Steps of the run, with the solver's own time step (c0 = 10 sqrt(gH) as the
+        standing-wave case sets it)."""
         from pulph.case import SCHEME_DEFAULTS
+        from pulph.physics.timestep import time_step
 
-        cfl = SCHEME_DEFAULTS[self.scheme]["cfl"]
-        dt = cfl * self.h_dx * self.dx / (10.0 * math.sqrt(G * H))
+        nu = 0.0 if math.isinf(self.re) else H * math.sqrt(G * H) / self.re
+        dt = time_step(SCHEME_DEFAULTS[self.scheme]["cfl"], self.h_dx * self.dx,
+                       10.0 * math.sqrt(G * H), nu, G)
         return self.steps or int(math.ceil(self.periods * self.period() / dt))
 
     def estimate_seconds(self) -> float:
