@@ -295,6 +295,8 @@ def run_plan(specs: list[Spec], force: bool, budget_s: float) -> dict[str, dict]
                  len(specs), s.key, est[s.key] / 60, left / 60)
         left -= est[s.key]
         r = out[s.key] = execute(s, force=True)
+        err = r.get("em_error")
         log.info("[%d/%d] %s: %s, %.1f min, Em error %s", i + 1, len(specs), s.key,
-                 r.get("status"), r.get("elapsed_s", 0) / 60, r.get("em_error", "-"))
+                 r.get("status"), r.get("elapsed_s", 0) / 60,
+                 "-" if err is None else f"{err:.4f}")
     return out
