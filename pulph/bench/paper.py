@@ -141,7 +141,8 @@ def write_fig3(res: dict[str, dict]) -> list[Path]:
 def write_table1(res: dict[str, dict]) -> list[Path]:
     """Table 1 (Markdown and JSON)."""
     T = wave_period()
-    out = {"commits": _commits(res.values()), "rows": []}
+    out = {"commits": [], "rows": []}
+    used = []  # the summaries this table shows: it names their commits only
     lines = ["| ranks | scheme | h/dx | 100 steps [s] | 1000 steps [s] | ms/step (1000) "
              "| dt [s] | wall per period [s] |", "|---|---|---|---|---|---|---|---|"]
     per = {}
@@ -152,6 +153,7 @@ def write_table1(res: dict[str, dict]) -> list[Path]:
             if not a or not b or "wall_s" not in a or "wall_s" not in b:
                 lines.append(f"| {n} | {s} | {h:g} | not run | | | | |")
                 continue
+            used += [a, b]
             wpp = b["wall_s"] / b["steps"] * T / b["dt"]
             per[(n, s)] = (a["wall_s"], b["wall_s"], wpp)
             out["rows"].append({"ranks": n, "scheme": s, "h_dx": h, "wall_100": a["wall_s"],
@@ -168,6 +170,7 @@ def write_table1(res: dict[str, dict]) -> list[Path]:
             r = [u[i] / d[i] for i in range(3)]
             out[f"ratio_n{n}"] = r
             lines.append(f"| {n} | {r[0]:.2f} | {r[1]:.2f} | {r[2]:.2f} |")
+    out["commits"] = _commits(used)
     threads = sorted({f"{r['ranks']} rank(s): {r['threads']} Numba thread(s) per rank"
                       for r in out["rows"] if r.get("threads")})
     head = ["ulph-esdt h = 1.35dx against delta-plus-sph h = 2dx, L = 2 m, dx = H/100 "
