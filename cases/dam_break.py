@@ -33,6 +33,10 @@ class Params:
     snapshots: float = param(0.05, "s", "snapshot interval; 0 = start and end", lo=0.0)
 
 
+# what --resume may change: the run's length and output schedule, not the flow
+RUN_CONTROL = ("t_end", "snapshots")
+
+
 def build(p: Params) -> Case:
     """The collapse of a column of width a and height 2a."""
     a = p.width

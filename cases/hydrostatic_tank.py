@@ -32,6 +32,10 @@ class Params:
     sides: str = param("slip", "", "side boundaries", choices=("slip", "noslip", "periodic"))
 
 
+# what --resume may change: the run's length, not the flow
+RUN_CONTROL = ("tg",)
+
+
 def build(p: Params) -> Case:
     """A resting tank of width 2H."""
     tscale = math.sqrt(p.depth / G)

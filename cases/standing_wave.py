@@ -59,6 +59,10 @@ class Params:
                              lo=0.0)
 
 
+# what --resume may change: the run's length and output schedule, not the flow
+RUN_CONTROL = ("periods", "samples", "snapshots")
+
+
 def build(p: Params) -> Case:
     """The standing wave of the seed paper."""
     k = 2.0 * math.pi / p.wavelength

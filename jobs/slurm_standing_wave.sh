@@ -7,6 +7,7 @@
 #SBATCH --cpus-per-task=2          # Numba threads per rank
 #SBATCH --time=01:00:00
 #SBATCH --output=pulph-%j.out
+#SBATCH --signal=USR1@120          # 2 min before the limit: pulph checkpoints, exits 4
 set -euo pipefail
 
 # Site MPI and parallel HDF5 (names differ per site; see jobs/README.md)
@@ -21,4 +22,10 @@ export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1
 export NUMBA_CACHE_DIR=${TMPDIR:-/tmp}/pulph-numba-$SLURM_JOB_ID
 OUT=${OUT:-runs/standing_wave-$SLURM_JOB_ID}
 
-srun .venv/bin/python -m pulph standing_wave --out "$OUT" "$@"
+# Submitted again with the same OUT (OUT=runs/my-wave sbatch jobs/slurm_standing_wave.sh),
+# the job continues the run there from its newest checkpoint or snapshot.
+if [ -e "$OUT/checkpoint.h5" ] || [ -e "$OUT/snapshot_00000.h5" ]; then
+  srun .venv/bin/python -m pulph --resume "$OUT"
+else
+  srun .venv/bin/python -m pulph standing_wave --out "$OUT" --checkpoint 30 "$@"
+fi

@@ -155,6 +155,12 @@ class Case:
     # surface)
     probes: tuple = ()
     params: object = None
+    # how the case was named: a name in cases/ or the absolute path of a case file (what
+    # --resume rebuilds it from)
+    source: str = ""
+    # parameters that only schedule the run (its end, sampling, snapshots): the ones
+    # --resume may change (the case module's RUN_CONTROL)
+    run_control: tuple = ()
     extra: dict = field(default_factory=dict)
     # initial particle arrangement: "square" (spacing dx) or "hex" (rows alternately
     # offset by half a spacing, cell area ~ dx^2; stable under pressure at h = 1.35dx)
@@ -290,6 +296,9 @@ def build_case(name_or_path: str, overrides, scheme_overrides=()) -> Case:
     params = resolve(mod.Params, overrides)
     case = mod.build(params)
     case.params = params
+    p = Path(name_or_path)
+    case.source = str(p.resolve()) if p.suffix == ".py" and p.exists() else str(name_or_path)
+    case.run_control = tuple(getattr(mod, "RUN_CONTROL", ()))
     if scheme_overrides:
         case.scheme = override_scheme(case.scheme, scheme_overrides)
     case.validate()

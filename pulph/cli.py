@@ -1,5 +1,6 @@
 """Command line: ``python -m pulph CASE [--set KEY=VALUE]... [--out DIR] [--steps N]
-[--scheme KEY=VALUE]... [--dry-run]``, ``python -m pulph --list`` and
+[--scheme KEY=VALUE]... [--checkpoint MIN] [--dry-run]``, ``python -m pulph --resume DIR
+[--set KEY=VALUE]... [--steps N] [--checkpoint MIN]``, ``python -m pulph --list`` and
 ``python -m pulph plot DIR [--out PNG]``.
 
 Every rank parses and checks the input identically, so bad input fails on every rank
@@ -38,6 +39,13 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, help="output folder (default runs/CASE-TIMESTAMP)")
     p.add_argument("--steps", type=int, help="run this many steps instead of to t_end")
     p.add_argument("--dry-run", action="store_true", help="build, decompose, print the plan")
+    p.add_argument("--resume", type=Path, metavar="DIR",
+                   help="continue the run in DIR from its newest checkpoint or snapshot, "
+                   "with the case, parameters and scheme it stored (--set may change "
+                   "the case's run-control parameters, e.g. periods)")
+    p.add_argument("--checkpoint", type=float, default=30.0, metavar="MIN",
+                   help="write DIR/checkpoint.h5 every MIN minutes of wall time "
+                   "(default 30; 0 = only when stopped by a signal)")
     p.add_argument("-v", "--verbose", action="store_true")
     return p
 
@@ -87,10 +95,25 @@ def main(argv=None) -> int:
                 for name, default, unit, rng, hlp in describe(Scheme):
                     sys.stdout.write(f"{name:14s} {default!s:>14s} {unit:3s} {rng:28s} {hlp}\n")
             return 0
-        if not args.case:
-            raise ConfigError("no case given; see python -m pulph --list")
         if args.steps is not None and args.steps < 0:
             raise ConfigError(f"--steps={args.steps} must be >= 0")
+        if not args.checkpoint >= 0:  # also rejects nan
+            raise ConfigError(f"--checkpoint={args.checkpoint} must be >= 0 minutes")
+        if args.resume is not None:
+            given = [f for f, on in (("CASE", args.case), ("--scheme", args.scheme_sets),
+                                     ("--out", args.out),
+                                     ("--dry-run", args.dry_run), ("--params", args.params))
+                     if on]
+            if given:
+                raise ConfigError("--resume takes the case, scheme and folder from DIR; "
+                                  "drop " + ", ".join(given))
+            from pulph.run import resume_case, run
+
+            case, state = resume_case(comm, args.resume, args.sets)
+            return run(case, comm, args.resume, args.steps, resume_from=state,
+                       checkpoint_minutes=args.checkpoint)
+        if not args.case:
+            raise ConfigError("no case given; see python -m pulph --list")
         from pulph.case import build_case, load_case_module
 
         if args.params:
@@ -109,7 +132,7 @@ def main(argv=None) -> int:
             stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
             out = Path("runs") / f"{case.name}-{stamp}"
             out = Path(comm.bcast(str(out), root=0))
-        return run(case, comm, out, args.steps)
+        return run(case, comm, out, args.steps, checkpoint_minutes=args.checkpoint)
     except ConfigError as e:
         if rank == 0:
             sys.stderr.write(f"pulph: error: {e}\n")

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
+import signal
 import sys
 from pathlib import Path
 
@@ -24,6 +26,78 @@ def _make(case: Case, comm, out: Path | None):
         return Simulation(case, comm, out)
     except TooManyRanks as e:
         raise ConfigError(str(e)) from None
+
+
+# SIGTERM: what mpirun and a scheduler's kill send; SIGUSR1: the early warning a SLURM job
+# asks for with --signal=USR1@SECONDS; SIGINT: Ctrl-C on a laptop
+STOP_SIGNALS = (signal.SIGTERM, signal.SIGUSR1, signal.SIGINT)
+
+
+@contextlib.contextmanager
+def _stop_on_signals(sim):
+    """While stepping, a stop signal only marks the run; the time loop then checkpoints
+    and stops on every rank at the same step (Simulation._umax carries the mark)."""
+    def mark(signum, _frame):
+        if sim.stop_signal:  # a second signal: stop now, without the checkpoint
+            raise KeyboardInterrupt(f"second stop signal {signal.Signals(signum).name}")
+        sim.stop_signal = signum
+
+    previous = {}
+    for s in STOP_SIGNALS:
+        with contextlib.suppress(ValueError, OSError):  # not the main thread
+            previous[s] = signal.signal(s, mark)
+    try:
+        yield
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h)
+
+
+def _clear_earlier_run(out: Path) -> None:
+    """A new run in a folder owns it: the diagnostics are rewritten anyway, and snapshots or
+    a checkpoint left by an earlier run would otherwise be taken by --resume (or by
+    ParaView) for this one's. Rank 0 only."""
+    from pulph.io.restart import CHECKPOINT
+
+    old = [*out.glob("snapshot_*.h5"), *out.glob(CHECKPOINT), *out.glob("*.h5.tmp")]
+    if old:
+        log.warning("%s held %d state files of an earlier run: removed", out, len(old))
+        for p in old:
+            p.unlink()
+
+
+def resume_case(comm, run_dir: Path, sets=()):
+    """The case of a run folder and the state file to resume it from. Collective.
+
+    ``sets`` (KEY=VALUE strings) may change the parameters the case declares in its
+    RUN_CONTROL (the end time, sampling, snapshots), nothing that changes the flow. Rank 0
+    looks; every rank gets the same answer or the same ConfigError.
+    """
+    from pulph.case import build_case, load_case_module
+    from pulph.config import split_pairs
+    from pulph.io.restart import NoState, latest_state, read_state_attrs
+
+    found = None
+    if comm.Get_rank() == 0:
+        try:
+            path = latest_state(run_dir)
+            found = (str(path), read_state_attrs(path)["config"])
+        except (NoState, OSError) as e:
+            found = str(e)
+    found = comm.bcast(found, root=0)
+    if isinstance(found, str):
+        raise ConfigError(found)
+    path, cfg = found
+    # the case file named by the run, else the case of that name in cases/
+    source = cfg.get("source") or cfg["case"]
+    changes = dict(split_pairs(sets))
+    allowed = tuple(getattr(load_case_module(source), "RUN_CONTROL", ()))
+    bad = [k for k in changes if k not in allowed]
+    if bad:
+        raise ConfigError(f"--resume cannot change {', '.join(bad)} (it would change the "
+                          "flow); valid: " + (", ".join(allowed) or "none for this case"))
+    case = build_case(source, {**(cfg.get("params") or {}), **changes}, cfg["scheme"])
+    return case, Path(path)
 
 
 def plan_lines(sim) -> list[str]:
@@ -118,25 +192,39 @@ def summary_lines(sim) -> list[str]:
     return lines
 
 
-def run(case: Case, comm, out: Path, steps: int | None) -> int:
-    from pulph.simulation import Unstable
+def run(case: Case, comm, out: Path, steps: int | None, resume_from: Path | None = None,
+        checkpoint_minutes: float = 0.0) -> int:
+    """A whole run into ``out``; exit status 0 (done), 3 (unstable) or 4 (stopped by a
+    signal, with a checkpoint to resume from). Collective."""
+    from pulph.simulation import Stopped, Unstable
     from pulph.warmup import warm_up
 
     threads = configure_threads(comm)
     if comm.Get_rank() == 0:
         out.mkdir(parents=True, exist_ok=True)
+        if resume_from is None:
+            _clear_earlier_run(out)
     comm.Barrier()
     warm_up(comm)
     sim = _make(case, comm, out)
+    if resume_from is not None:
+        sim.restore(resume_from)
+    sim.checkpoint_every = 60.0 * checkpoint_minutes
     for line in plan_lines(sim):
         log.info(line)
     log.info("output in %s, %d Numba thread(s) per rank", out, threads)
     try:
-        sim.run(steps)
+        with _stop_on_signals(sim):
+            sim.run(steps)
     except Unstable as e:
         if comm.Get_rank() == 0:
             sys.stderr.write(f"pulph: stopped: {e}; diagnostics kept in {out}\n")
         return 3
+    except Stopped as e:
+        if comm.Get_rank() == 0:
+            sys.stderr.write(f"pulph: {e}; checkpoint written, continue with: "
+                             f"python -m pulph --resume {out}\n")
+        return 4
     if comm.Get_rank() == 0:
         sys.stdout.write("\n".join(summary_lines(sim)) + "\n")
     return 0

@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import logging
 import math
+import signal
 import time
 from dataclasses import asdict
 from pathlib import Path
@@ -20,8 +21,10 @@ import numpy as np
 from mpi4py import MPI
 
 from pulph.case import DELTA_U_SKIPS, SHIFT_FLUXES, VICINITY_SHIFTS, Case
+from pulph.config import ConfigError
+from pulph.io import restart
 from pulph.io.diagnostics import Diagnostics
-from pulph.io.snapshot import write_snapshot
+from pulph.io.snapshot import read_snapshot, write_snapshot
 from pulph.io.xdmf import write_xdmf
 from pulph.neighbours.cells import neighbour_lists
 from pulph.parallel.comm import first_error
@@ -50,6 +53,10 @@ REBALANCE_ABOVE = 1.10  # max/mean particle count that triggers a rebalance
 
 class Unstable(RuntimeError):
     """The run left the range where the scheme is valid."""
+
+
+class Stopped(RuntimeError):
+    """A stop was requested (a signal on some rank); the state is in the checkpoint."""
 
 
 _NO_DMASS = np.zeros(1)  # dm/dt placeholder for the rates kernel without the mass flux
@@ -93,7 +100,8 @@ class Simulation:
         e, y0 = self._reductions()
         self.e0 = e  # (Ek, Ep, Ec) at t = 0
         self.y0 = y0  # surface height at the probes at t = 0 [m]
-        cfg = {"case": case.name, "params": asdict(case.params) if case.params else {},
+        cfg = {"case": case.name, "source": case.source,
+               "params": asdict(case.params) if case.params else {},
                "scheme": asdict(sch), "c0": case.c0, "rho0": case.rho0, "nu": case.nu,
                "gravity": list(case.gravity), "h": self.h, "dt": self.dt,
                "ranks": self.size, "n_particles": n_total}
@@ -106,6 +114,12 @@ class Simulation:
         self.snap_every = (max(1, int(round(case.snapshot_interval / self.dt)))
                            if case.snapshot_interval > 0 else 0)
         self.n_steps = int(math.ceil(case.t_end / self.dt - 1e-9))
+        # checkpoints: every checkpoint_every s of wall time (0 = off), and when a stop is
+        # requested; stop_signal is set (to a signal number) by a signal handler
+        self.checkpoint_every = 0.0
+        self.stop_signal = 0
+        self._requests = (False, 0)
+        self._last_checkpoint = time.monotonic()
 
     # ----------------------------------------------------------------- set-up
     def _decompose(self):
@@ -379,11 +393,20 @@ class Simulation:
 
     # ------------------------------------------------------------------ stepping
     def _umax(self):
-        """Collective: the global maximum speed [m/s] and a finite-state flag."""
+        """Collective: the global maximum speed [m/s] and a finite-state flag.
+
+        The same Allreduce carries the checkpoint and stop requests of every rank (a rank's
+        wall clock or a signal it caught), so all ranks act on them at the same step at no
+        extra communication; they are kept in ``_requests`` as (checkpoint, signal number).
+        """
         sp = np.sqrt(np.einsum("ij,ij->i", self.vel, self.vel)) if len(self.vel) else [0.0]
-        local = np.array([np.max(sp), 0.0 if np.all(np.isfinite(self.rho)) else 1.0])
-        out = np.empty(2)
+        due = (self.checkpoint_every > 0
+               and time.monotonic() - self._last_checkpoint > self.checkpoint_every)
+        local = np.array([np.max(sp), 0.0 if np.all(np.isfinite(self.rho)) else 1.0,
+                          float(due), float(self.stop_signal)])
+        out = np.empty(4)
         self.comm.Allreduce(local, out, op=MPI.MAX)
+        self._requests = (bool(out[2]), int(out[3]))
         return float(out[0]), bool(out[1])
 
     def step(self):
@@ -470,11 +493,72 @@ class Simulation:
         write_snapshot(self.out_dir / name, self.comm,
                        {"id": self.ids, "position": self.pos, "velocity": self.vel,
                         "density": self.rho, "mass": self.mass, "pressure": p,
-                        "class": self.cls_own},
-                       {"time": self.t, "step": self.step_count, "config": self.config_json})
+                        "class": self.cls_own}, self._state_attrs())
         self.snapshots.append((name, self.t, self.step_count, self.n_total))
         if self.rank == 0:
             write_xdmf(self.out_dir / "snapshots.xdmf", self.snapshots)
+
+    def _state_attrs(self) -> dict:
+        """Root attributes of a snapshot or checkpoint: all a resumed run needs (see
+        io/restart.py)."""
+        return {"time": self.t, "step": self.step_count, "config": self.config_json,
+                "wall": self.wall, "e0": np.asarray(self.e0, np.float64),
+                "y0": np.asarray(self.y0, np.float64),
+                "bounds": np.asarray(self.bounds, np.float64)}
+
+    def checkpoint(self):
+        """Write ``checkpoint.h5`` (atomically replacing the last one). Collective."""
+        if self.out_dir is None:
+            return
+        p = pressure(self.rho, self.case.c0, self.case.rho0)
+        write_snapshot(self.out_dir / restart.CHECKPOINT, self.comm,
+                       {"id": self.ids, "position": self.pos, "velocity": self.vel,
+                        "density": self.rho, "mass": self.mass, "pressure": p,
+                        "class": self.cls_own}, self._state_attrs())
+        self._last_checkpoint = time.monotonic()
+        log.info("checkpoint at step %d, t=%.6g s", self.step_count, self.t)
+
+    def restore(self, path: Path):
+        """Continue from the state in ``path`` (a snapshot or checkpoint of this case).
+        Collective.
+
+        Raises ConfigError on every rank if the file was written for another case,
+        parameter set or scheme (the rank count may differ). The diagnostics rows and
+        the snapshot list of the run folder are kept up to the state's time; the ones
+        after it (written before a crash, say) are dropped and will be written again.
+        """
+        data = read_snapshot(path, self.comm)  # an even share of rows on each rank
+        a = data["attrs"]
+        stored = json.loads(a["config"])
+        diff = [k for k in restart.config_differences(stored, json.loads(self.config_json))
+                if k not in {f"params.{p}" for p in self.case.run_control}]
+        if diff:
+            raise ConfigError(f"{path} was written by another configuration (differs in "
+                              + ", ".join(diff) + ")")
+        self.ids = np.ascontiguousarray(data["id"], dtype=np.int64)
+        self.pos = np.ascontiguousarray(data["position"], dtype=np.float64)
+        self.vel = np.ascontiguousarray(data["velocity"], dtype=np.float64)
+        self.rho = np.ascontiguousarray(data["density"], dtype=np.float64)
+        self.mass = np.ascontiguousarray(data["mass"], dtype=np.float64)
+        self.cls_own = np.ascontiguousarray(data["class"], dtype=np.int8)
+        self.t, self.step_count = float(a["time"]), int(a["step"])
+        self.wall = float(a["wall"])
+        self.e0 = np.asarray(a["e0"], np.float64)
+        self.y0 = np.asarray(a["y0"], np.float64)
+        if len(a["bounds"]) == self.size + 1:  # the writer's decomposition, where it fits
+            self.bounds = np.asarray(a["bounds"], np.float64)
+            self.slabs.bounds = self.bounds
+        if self.out_dir is not None:
+            rows, snaps = None, None
+            if self.rank == 0:
+                rows = restart.history(self.out_dir / "diagnostics.h5",
+                                       self.t + 0.5 * self.dt, self.diag.rows)
+                snaps = [s for s in restart.snapshots(self.out_dir)
+                         if s[2] <= self.step_count]
+            rows, snaps = self.comm.bcast((rows, snaps), root=0)
+            self.diag.rows = rows
+            self.snapshots = snaps
+        log.info("resumed from %s at step %d, t=%.6g s", path, self.step_count, self.t)
 
     def maybe_rebalance(self):
         """Re-cut the slabs when the particle-count imbalance grows. Collective."""
@@ -499,12 +583,12 @@ class Simulation:
 
     def run(self, n_steps: int | None = None, progress_every: float = 10.0):
         """Step to t_end (or ``n_steps`` steps), sampling and writing outputs. Collective."""
-        total = self.n_steps if n_steps is None else n_steps
+        total = max(self.n_steps - self.step_count, 0) if n_steps is None else n_steps
         if self.step_count == 0:
             self.sample()
             if self.snap_every or self.out_dir is not None:
                 self.snapshot()
-        last_report = time.monotonic()
+        last_report = self._last_checkpoint = time.monotonic()
         try:
             for _ in range(total):
                 t0 = time.perf_counter()
@@ -516,13 +600,20 @@ class Simulation:
                     self.sample()
                 if self.snap_every and self.step_count % self.snap_every == 0:
                     self.snapshot()
+                want, signum = self._requests
+                if want or signum:
+                    self.checkpoint()
+                if signum:
+                    raise Stopped(f"stopped by {signal.Signals(signum).name} at "
+                                  f"t={self.t:.6g} s (step {self.step_count})")
                 if time.monotonic() - last_report > progress_every:
                     last_report = time.monotonic()
                     log.info("step %d/%d  t=%.4g s  %.3g s/step", self.step_count, total,
                              self.t, self.wall / self.step_count)
         finally:
             self.diag.flush()
-        if self.step_count % self.diag_every != 0:
+        t_rec = self.diag.rows["time"]
+        if not t_rec or t_rec[-1] < self.t - 0.5 * self.dt:  # the end state, once
             self.sample()
         if self.out_dir is not None and (not self.snapshots
                                          or self.snapshots[-1][2] != self.step_count):

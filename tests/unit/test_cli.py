@@ -34,6 +34,9 @@ def run(args, ranks=None, timeout=30):
          "unknown parameter 'm_prim'; valid: name,"),
         (["standing_wave", "--scheme", "vicinity_shift=up"], 2, "choose one of chi, tangent"),
         (["standing_wave", "--scheme", "cfl=0"], None, "cfl=0.0 is out of range"),
+        (["--resume", "/nonexistent/run"], 2, "run folder /nonexistent/run does not exist"),
+        (["standing_wave", "--resume", "runs/x"], None, "drop CASE"),
+        (["standing_wave", "--checkpoint", "-1"], None, "--checkpoint=-1.0 must be >= 0"),
     ],
 )
 def test_bad_input_fails_fast_with_one_line(args, ranks, needle):
@@ -71,3 +74,62 @@ def test_plot_writes_a_png_of_a_run(tmp_path):
     assert png.stat().st_size < 300_000
     res = run(["plot", str(tmp_path / "missing")])
     assert res.returncode == 2 and "no diagnostics.h5" in res.stderr
+
+
+def test_a_signal_stops_with_a_checkpoint_and_resume_continues(tmp_path):
+    """SIGUSR1 (a SLURM job's warning before its time limit) ends the run at the next step
+    with a checkpoint and exit status 4; --resume continues from that step."""
+    import signal
+    import time
+
+    import h5py
+    import numpy as np
+
+    out = tmp_path / "run"
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    proc = subprocess.Popen([sys.executable, "-m", "pulph", "standing_wave", "--set",
+                             "dx=0.05", "--set", "periods=500", "--out", str(out)],
+                            cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    t0 = time.monotonic()
+    while not (out / "snapshot_00001.h5").exists():  # well into the stepping (1 per period)
+        assert proc.poll() is None and time.monotonic() - t0 < 60, proc.stderr.read()
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGUSR1)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 4, err
+    line = [ln for ln in err.splitlines() if ln.startswith("pulph: stopped by SIGUSR1")]
+    assert len(line) == 1 and f"--resume {out}" in line[0], err
+    with h5py.File(out / "checkpoint.h5") as f:
+        step, t_stop = int(f.attrs["step"]), float(f.attrs["time"])
+    with h5py.File(out / "diagnostics.h5") as f:  # valid, and up to the stop
+        assert f["time"][-1] <= t_stop + 1e-12
+    assert step > 0
+    res = run(["--resume", str(out), "--steps", "3"], timeout=60)
+    assert res.returncode == 0, res.stderr
+    assert f"finished {step + 3} steps" in res.stdout
+    with h5py.File(out / "diagnostics.h5") as f:
+        t = f["time"][()]
+    assert np.all(np.diff(t) > 0) and t[-1] > t_stop
+
+
+def test_resume_extends_a_finished_run_and_refuses_a_change_of_the_flow(tmp_path):
+    import h5py
+    import numpy as np
+
+    out = tmp_path / "run"
+    base = ["standing_wave", "--set", "dx=0.05", "--set", "periods=1", "--out", str(out)]
+    assert run(base, timeout=60).returncode == 0
+    with h5py.File(out / "diagnostics.h5") as f:
+        first = f["time"][()]
+    res = run(["--resume", str(out), "--set", "eps=0.05"])
+    assert res.returncode == 2
+    assert "--resume cannot change eps (it would change the flow); valid: periods" in res.stderr
+    res = run(["--resume", str(out), "--set", "periods=2"], timeout=60)
+    assert res.returncode == 0, res.stderr
+    with h5py.File(out / "diagnostics.h5") as f:
+        t = f["time"][()]
+    # the first period's samples kept as they were, then on to 2T (both ends are whole
+    # steps: ceil(T/dt) dt, within one step of T = 0.80 s with dt = 0.0048 s here)
+    assert np.array_equal(t[:len(first)], first) and np.all(np.diff(t) > 0)
+    assert 1.99 * first[-1] < t[-1] <= 2 * first[-1]
