@@ -489,14 +489,18 @@ class Simulation:
         if self.out_dir is None:
             return
         name = f"snapshot_{len(self.snapshots):05d}.h5"
-        p = pressure(self.rho, self.case.c0, self.case.rho0)
-        write_snapshot(self.out_dir / name, self.comm,
-                       {"id": self.ids, "position": self.pos, "velocity": self.vel,
-                        "density": self.rho, "mass": self.mass, "pressure": p,
-                        "class": self.cls_own}, self._state_attrs())
+        write_snapshot(self.out_dir / name, self.comm, self._state_fields(),
+                       self._state_attrs())
         self.snapshots.append((name, self.t, self.step_count, self.n_total))
         if self.rank == 0:
             write_xdmf(self.out_dir / "snapshots.xdmf", self.snapshots)
+
+    def _state_fields(self) -> dict:
+        """The owned particles' fields of a snapshot or checkpoint (io/snapshot.py)."""
+        return {"id": self.ids, "position": self.pos, "velocity": self.vel,
+                "density": self.rho, "mass": self.mass,
+                "pressure": pressure(self.rho, self.case.c0, self.case.rho0),
+                "class": self.cls_own}
 
     def _state_attrs(self) -> dict:
         """Root attributes of a snapshot or checkpoint: all a resumed run needs (see
@@ -510,11 +514,8 @@ class Simulation:
         """Write ``checkpoint.h5`` (atomically replacing the last one). Collective."""
         if self.out_dir is None:
             return
-        p = pressure(self.rho, self.case.c0, self.case.rho0)
-        write_snapshot(self.out_dir / restart.CHECKPOINT, self.comm,
-                       {"id": self.ids, "position": self.pos, "velocity": self.vel,
-                        "density": self.rho, "mass": self.mass, "pressure": p,
-                        "class": self.cls_own}, self._state_attrs())
+        write_snapshot(self.out_dir / restart.CHECKPOINT, self.comm, self._state_fields(),
+                       self._state_attrs())
         self._last_checkpoint = time.monotonic()
         log.info("checkpoint at step %d, t=%.6g s", self.step_count, self.t)
 
