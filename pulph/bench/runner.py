@@ -56,18 +56,22 @@ class Spec:
     ranks: int = 2
     steps: int = 0
     samples: int = 40
+    cfl: float = 0.0  # 0 = the scheme's default (and no mark in the key)
 
     @property
     def key(self) -> str:
         re = "inv" if math.isinf(self.re) else f"re{self.re:g}"
         run = f"{self.steps}steps" if self.steps else f"{self.periods:g}T"
+        cfl = f"_cfl{self.cfl:g}" if self.cfl else ""
         return (f"{self.scheme}_h{self.h_dx:g}_dx{self.dx:g}_{re}_L{self.length:g}_{run}"
-                f"_n{self.ranks}")
+                f"_n{self.ranks}{cfl}")
 
     def args(self) -> list[str]:
         sets = {"scheme": self.scheme, "h_dx": self.h_dx, "dx": self.dx,
                 "re": "inf" if math.isinf(self.re) else self.re, "periods": self.periods,
                 "length": self.length, "samples": self.samples, "snapshots": 0}
+        if self.cfl:
+            sets["cfl"] = self.cfl
         out = ["standing_wave"]
         for k, v in sets.items():
             out += ["--set", f"{k}={v}"]
@@ -88,7 +92,7 @@ class Spec:
         from pulph.physics.timestep import time_step
 
         nu = 0.0 if math.isinf(self.re) else H * math.sqrt(G * H) / self.re
-        dt = time_step(SCHEME_DEFAULTS[self.scheme]["cfl"], self.h_dx * self.dx,
+        dt = time_step(self.cfl or SCHEME_DEFAULTS[self.scheme]["cfl"], self.h_dx * self.dx,
                        10.0 * math.sqrt(G * H), nu, G)
         return self.steps or int(math.ceil(self.periods * self.period() / dt))
 
