@@ -212,6 +212,11 @@ def run(case: Case, comm, out: Path, steps: int | None, resume_from: Path | None
     sim.checkpoint_every = 60.0 * checkpoint_minutes
     for line in plan_lines(sim):
         log.info(line)
+    sch = case.scheme
+    if sch.is_ulph and abs(sch.h_dx - 1.35) > 1e-9 and comm.Get_rank() == 0:
+        log.warning("the ULPH defaults are tuned at h = 1.35dx; at h = 1.6dx and 2dx the "
+                    "standing wave's Em error was 20 to 140 times larger (README, Results: "
+                    "error against cost)")
     log.info("output in %s, %d Numba thread(s) per rank", out, threads)
     try:
         with _stop_on_signals(sim):
