@@ -49,4 +49,5 @@ def build(p: Params) -> Case:
         scheme=Scheme.make(p.scheme, h_dx=p.h_dx, cfl=p.cfl),
         c0=10.0 * math.sqrt(2.0 * G * 2.0 * a), rho0=RHO0, nu=0.0, gravity=(0.0, -G),
         t_end=p.t_end, diag_interval=0.01, snapshot_interval=p.snapshots,
+        mach=0.3,  # the front runs at 2 sqrt(g 2a) = 0.14 c0; the run-up jet at 0.27 c0
     )

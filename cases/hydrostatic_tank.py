@@ -46,7 +46,7 @@ def build(p: Params) -> Case:
         pressure=lambda x, y: RHO0 * G * (p.depth - y),
         boundaries={"left": p.sides, "right": p.sides, "bottom": "slip", "top": "open"},
         scheme=Scheme.make(p.scheme, h_dx=p.h_dx, cfl=p.cfl),
-        c0=10.0 * math.sqrt(G * p.depth), rho0=RHO0, nu=0.0, gravity=(0.0, -G),
+        mach=0.01, c0=10.0 * math.sqrt(G * p.depth), rho0=RHO0, nu=0.0, gravity=(0.0, -G),
         t_end=p.tg * tscale, diag_interval=0.1 * tscale, snapshot_interval=0.0,
         period=None,
     )

@@ -106,6 +106,7 @@ def build(p: Params) -> Case:
         name="standing_wave", lo=(0.0, 0.0), hi=(p.length, p.depth), dx=p.dx, fluid=fluid,
         velocity=velocity, pressure=pressure,
         boundaries={"left": "periodic", "right": "periodic", "bottom": "slip", "top": "open"},
+        mach=2.0 * u0 / c0,  # twice the initial peak speed
         scheme=Scheme.make(p.scheme, h_dx=p.h_dx, cfl=p.cfl, shifting=p.shifting,
                            shift_ma=p.shift_ma, shift_cap=p.shift_cap,
                            shift_n=p.shift_n, u_div_du=p.u_div_du, viscous=p.viscous,

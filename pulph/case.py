@@ -154,6 +154,9 @@ class Case:
     # x [m] of the free-surface elevation probes (diagnostics "elevation"; needs a free
     # surface)
     probes: tuple = ()
+    # the largest |u|/c0 the flow is expected to reach: it sizes the halo, within which the
+    # neighbour skin follows the actual speed each step (a faster flow stops the run)
+    mach: float = 0.1
     params: object = None
     # how the case was named: a name in cases/ or the absolute path of a case file (what
     # --resume rebuilds it from)
@@ -168,6 +171,9 @@ class Case:
 
     def validate(self) -> None:
         """Raise ConfigError for an inconsistent case."""
+        if not 0.0 < self.mach < 1.0:
+            raise ConfigError(f"mach={self.mach:g} must be in (0, 1): the largest |u|/c0 "
+                              "the flow is expected to reach")
         if self.scheme.name not in SCHEMES:
             raise ConfigError(f"unknown scheme {self.scheme.name!r}; valid: "
                               + ", ".join(SCHEMES))

@@ -41,12 +41,16 @@ from pulph.physics.walls import (
     mirror_state,
     mirror_vector,
     mirror_velocity_gradient,
+    reflect_escaped,
 )
 from pulph.state import GhostLayer, Local
 
 log = logging.getLogger(__name__)
 
-SKIN = 0.05  # neighbour/halo skin as a fraction of the support radius 2h
+SKIN = 0.05  # least neighbour skin, as a fraction of the support radius 2h
+# the skin of a step covers SKIN_MOTION times the farthest a particle can move in it
+# (umax dt; the check after the step allows half the skin to each particle of a pair)
+SKIN_MOTION = 4.0
 REBALANCE_EVERY = 50  # steps between load-imbalance checks
 REBALANCE_ABOVE = 1.10  # max/mean particle count that triggers a rebalance
 
@@ -76,7 +80,11 @@ class Simulation:
         # chi of Eq. 7 for the ULPH shifting (delta-plus-SPH has its own n = 4 fast path)
         self.chi_tab = (ulph.chi_table(case.h, case.dx, sch.shift_r, sch.shift_n)
                         if sch.is_ulph else None)
-        self.radius = 2.0 * self.h * (1.0 + SKIN)
+        # halo radius: the skin the case's Mach number may need; the neighbour radius of
+        # each step (nbr_radius) lies between 2h (1 + SKIN) and it
+        self.skin_max = max(SKIN, 0.5 * SKIN_MOTION * case.mach * sch.cfl)
+        self.radius = 2.0 * self.h * (1.0 + self.skin_max)
+        self.nbr_radius = 2.0 * self.h * (1.0 + SKIN)
         self.gravity = np.asarray(case.gravity, dtype=np.float64)
         self.mu = case.rho0 * case.nu
         self.dt = time_step(sch.cfl, self.h, case.c0, case.nu, float(np.hypot(*case.gravity)))
@@ -118,6 +126,7 @@ class Simulation:
         # requested; stop_signal is set (to a signal number) by a signal handler
         self.checkpoint_every = 0.0
         self.stop_signal = 0
+        self.reflections = 0  # particles put back through a mirror wall (this rank)
         self._requests = (False, 0)
         self._last_checkpoint = time.monotonic()
 
@@ -192,7 +201,8 @@ class Simulation:
         cur_kind = np.zeros(row, np.int64)  # mirror bits of each row (0 = real particle)
         cur_ids = np.concatenate([ids, halo_ids])
         for axis, w, no_slip in self.walls:
-            src = np.flatnonzero(np.abs(cur_pos[:, axis] - w) < self.radius).astype(np.int64)
+            src = np.flatnonzero(np.abs(cur_pos[:, axis] - w)
+                                 < self.nbr_radius).astype(np.int64)
             gpos = cur_pos[src].copy()
             gpos[:, axis] = 2.0 * w - gpos[:, axis]
             layers.append(GhostLayer(axis, w, no_slip, src, row))
@@ -208,7 +218,8 @@ class Simulation:
         loc.mass[:n_own] = self.mass
         loc.mass[n_own:n_own + plan.n_recv] = halo_mass
         self.loc = loc
-        self.nbr_start, self.nbr_index = neighbour_lists(n_own, loc.pos, self.radius, loc.key)
+        self.nbr_start, self.nbr_index = neighbour_lists(n_own, loc.pos, self.nbr_radius,
+                                                         loc.key)
 
     # ------------------------------------------------------------ stage pieces
     def _refresh_state(self, pos, vel, rho, mass=None):
@@ -412,10 +423,13 @@ class Simulation:
     def step(self):
         """Advance one RK4 step of size dt. Collective."""
         case, sch = self.case, self.case.scheme
-        self._begin_step()
         umax, _ = self._umax()
-        umax = sch.shift_ma * case.c0 if sch.shift_ma > 0 else umax
         dt = self.dt
+        # a skin that covers this step's motion (the same on every rank: umax is global)
+        skin = min(max(SKIN, SKIN_MOTION * umax * dt / (2.0 * self.h)), self.skin_max)
+        self.nbr_radius = 2.0 * self.h * (1.0 + skin)
+        self._begin_step()
+        umax = sch.shift_ma * case.c0 if sch.shift_ma > 0 else umax
         p0, v0, r0 = self.pos.copy(), self.vel.copy(), self.rho.copy()
         m0 = self.mass.copy() if self.evolve_mass else self.mass
         acc_p, acc_v, acc_r = np.zeros_like(p0), np.zeros_like(v0), np.zeros_like(r0)
@@ -440,6 +454,9 @@ class Simulation:
             self.mass = m0 + dt / 6.0 * acc_m
         self.t += dt
         self.step_count += 1
+        for axis, w, _ in self.walls:  # before the check: a bounce is not an instability
+            self.reflections += reflect_escaped(axis, w, w == self.case.lo[axis], self.pos,
+                                                self.vel)
         self._check(p0)
 
     def _check(self, p0):
@@ -448,7 +465,8 @@ class Simulation:
         n = len(self.rho)
         if n:
             disp = np.sqrt(np.sum((self.pos - p0) ** 2, axis=1))
-            bad = ~np.isfinite(self.rho) | ~np.isfinite(disp) | (disp > 0.5 * SKIN * 2 * self.h)
+            limit = 0.5 * (self.nbr_radius - 2.0 * self.h)  # half the skin of this step
+            bad = ~np.isfinite(self.rho) | ~np.isfinite(disp) | (disp > limit)
             bad |= np.abs(self.rho / self.case.rho0 - 1.0) > 0.5
             bad |= ~(self.mass > 0.0)  # the ULPH mass flux could in principle empty a particle
             if np.any(bad):
@@ -456,7 +474,8 @@ class Simulation:
                 msg = (f"unstable at t={self.t:.6g} s (step {self.step_count}): particle "
                        f"id {self.ids[i]} at ({self.pos[i, 0]:.4g}, {self.pos[i, 1]:.4g}) m has "
                        f"rho={self.rho[i]:.6g} kg/m^3, mass {self.mass[i]:.4g} kg/m and moved "
-                       f"{disp[i]:.3g} m in one step")
+                       f"{disp[i]:.3g} m in one step (at most {limit:.3g} m, half the "
+                       f"neighbour skin; the case's mach={self.case.mach:g} bounds it)")
         verdict = first_error(self.comm, msg)
         if verdict is not None:
             raise Unstable(verdict)
@@ -620,6 +639,10 @@ class Simulation:
                                          or self.snapshots[-1][2] != self.step_count):
             self.snapshot()
         self.diag.flush()
+        bounced = self.comm.allreduce(self.reflections)
+        if bounced and self.rank == 0:
+            log.warning("%d particle crossing(s) of a mirror wall were put back by "
+                        "reflection (physics/walls.py: reflect_escaped)", bounced)
 
     def gather(self):
         """Collective: all particles on every rank, sorted by id (for tests)."""

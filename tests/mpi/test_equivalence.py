@@ -76,7 +76,7 @@ def test_halo_and_ghost_neighbours_match_brute_force():
                 if mirror:
                     q[:, 1] *= -1
                 d = np.hypot(*(q - loc.pos[i]).T)
-                for j in np.flatnonzero(d < sim.radius):
+                for j in np.flatnonzero(d < sim.nbr_radius):
                     jid = int(allp["id"][j])
                     if not (jid == loc.ids[i] and shift == 0 and not mirror):
                         want.add(jid * 4 + mirror)

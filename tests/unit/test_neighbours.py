@@ -48,7 +48,7 @@ def test_serial_lists_include_periodic_images_and_mirror_ghosts():
     n = loc.n_own
     order = np.argsort(loc.ids[:n])
     ids = loc.ids[:n][order]
-    ref = periodic_mirrored_reference(loc.pos[:n][order], 1.0, sim.radius)
+    ref = periodic_mirrored_reference(loc.pos[:n][order], 1.0, sim.nbr_radius)
     idx_of = {int(v): k for k, v in enumerate(ids)}
     for i in range(n):
         got = {int(loc.ids[j]) * 0 + int(loc.key[j]) for j in
