@@ -29,7 +29,7 @@ class Params:
     t_end: float = param(1.0, "s", "end time", lo=0.0, lo_open=True)
     scheme: str = param("delta-plus-sph", "", "numerical scheme", choices=SCHEMES)
     cfl: float = param(0.0, "-", "acoustic CFL number; 0 = the scheme's default (1.5 "
-                       "delta-plus-sph, 1.0 ULPH)", lo=0.0, hi=2.0)
+                       "delta-plus-sph, 1.5 ULPH)", lo=0.0, hi=2.0)
     snapshots: float = param(0.05, "s", "snapshot interval; 0 = start and end", lo=0.0)
 
 

@@ -39,6 +39,9 @@ log = logging.getLogger("pulph.bench")
 
 # wall seconds per particle-step on 2 ranks of this machine at h = 1.35dx (the Figure 3
 # runs, session 6), scaled by (h/dx)^2 for the neighbour count; only for ETAs
+# the CFL number every run of the study was made at (the ULPH default was 1.0 until
+# session 7; passing it explicitly keeps the stored runs reproducible)
+STUDY_CFL = {"ulph-esdt": 1.0, "ulph": 1.0, "delta-plus-sph": 1.5}
 COST_PER_PARTICLE_STEP = {"ulph-esdt": 2.8e-6, "ulph": 2.7e-6, "delta-plus-sph": 2.15e-6}
 STEP_OVERHEAD = 1.5e-3  # s per step: exchanges, reductions, Python
 
@@ -56,13 +59,13 @@ class Spec:
     ranks: int = 2
     steps: int = 0
     samples: int = 40
-    cfl: float = 0.0  # 0 = the scheme's default (and no mark in the key)
+    cfl: float = 0.0  # 0 = the study's CFL of the scheme, STUDY_CFL (no mark in the key)
 
     @property
     def key(self) -> str:
         re = "inv" if math.isinf(self.re) else f"re{self.re:g}"
         run = f"{self.steps}steps" if self.steps else f"{self.periods:g}T"
-        cfl = f"_cfl{self.cfl:g}" if self.cfl else ""
+        cfl = f"_cfl{self.cfl:g}" if self.cfl and self.cfl != STUDY_CFL[self.scheme] else ""
         return (f"{self.scheme}_h{self.h_dx:g}_dx{self.dx:g}_{re}_L{self.length:g}_{run}"
                 f"_n{self.ranks}{cfl}")
 
@@ -70,14 +73,16 @@ class Spec:
         sets = {"scheme": self.scheme, "h_dx": self.h_dx, "dx": self.dx,
                 "re": "inf" if math.isinf(self.re) else self.re, "periods": self.periods,
                 "length": self.length, "samples": self.samples, "snapshots": 0}
-        if self.cfl:
-            sets["cfl"] = self.cfl
+        sets["cfl"] = self.cfl_used()  # explicit: the study does not follow the defaults
         out = ["standing_wave"]
         for k, v in sets.items():
             out += ["--set", f"{k}={v}"]
         if self.steps:
             out += ["--steps", str(self.steps)]
         return out
+
+    def cfl_used(self) -> float:
+        return self.cfl or STUDY_CFL[self.scheme]
 
     def particles(self) -> int:
         return int(round(self.length / self.dx) * round(H / self.dx))
@@ -88,11 +93,10 @@ class Spec:
     def n_steps(self) -> int:
         """Steps of the run, with the solver's own time step (c0 = 10 sqrt(gH) as the
         standing-wave case sets it)."""
-        from pulph.case import SCHEME_DEFAULTS
         from pulph.physics.timestep import time_step
 
         nu = 0.0 if math.isinf(self.re) else H * math.sqrt(G * H) / self.re
-        dt = time_step(self.cfl or SCHEME_DEFAULTS[self.scheme]["cfl"], self.h_dx * self.dx,
+        dt = time_step(self.cfl_used(), self.h_dx * self.dx,
                        10.0 * math.sqrt(G * H), nu, G)
         return self.steps or int(math.ceil(self.periods * self.period() / dt))
 
