@@ -73,7 +73,7 @@ def resume_case(comm, run_dir: Path, sets=()):
     RUN_CONTROL (the end time, sampling, snapshots), nothing that changes the flow. Rank 0
     looks; every rank gets the same answer or the same ConfigError.
     """
-    from pulph.case import build_case, load_case_module
+    from pulph.case import build_case
     from pulph.config import split_pairs
     from pulph.io.restart import NoState, latest_state, read_state_attrs
 
@@ -91,12 +91,12 @@ def resume_case(comm, run_dir: Path, sets=()):
     # the case file named by the run, else the case of that name in cases/
     source = cfg.get("source") or cfg["case"]
     changes = dict(split_pairs(sets))
-    allowed = tuple(getattr(load_case_module(source), "RUN_CONTROL", ()))
-    bad = [k for k in changes if k not in allowed]
+    case = build_case(source, {**(cfg.get("params") or {}), **changes}, cfg["scheme"])
+    bad = [k for k in changes if k not in case.run_control]
     if bad:
         raise ConfigError(f"--resume cannot change {', '.join(bad)} (it would change the "
-                          "flow); valid: " + (", ".join(allowed) or "none for this case"))
-    case = build_case(source, {**(cfg.get("params") or {}), **changes}, cfg["scheme"])
+                          "flow); valid: " + (", ".join(case.run_control)
+                                               or "none for this case"))
     return case, Path(path)
 
 
