@@ -2,10 +2,10 @@
 
     python bench/cfl_screen.py [--dx 0.02 0.01] [--cfl 1.25 1.5] [--force]
 
-pulph ran ULPH at CFL 1.0 until session 7 (the study still does, STUDY_CFL), against 1.5
-for delta-plus-SPH; that factor is most of why a ULPH-ESDT period cost more than a
-delta-plus-SPH one at the same dx (README, Table 1). This screen is why the default is
-now 1.5. This runs the error-cost cell
+pulph runs ULPH at CFL 1.0 (the study too, STUDY_CFL), against 1.5 for delta-plus-SPH;
+that factor is most of why a ULPH-ESDT period costs more than a delta-plus-SPH one at the
+same dx (README, Table 1). This screen shows 1.5 is safe for the standing wave (the
+default stays 1.0: the dam break blows up at 1.5, docs Part 7). This runs the error-cost cell
 (standing wave, one wavelength, 5T, 2 ranks, h = 1.35dx, Re = 2500 and inviscid) at
 larger CFL numbers through the study's runner (`pulph.bench.runner`, summaries reused
 from bench/results/paper/runs/; CFL 1.0 is the error-cost grid's own cell) and writes

@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from pulph.case import SCHEMES, Case, Scheme
+from pulph.case import LATTICES, SCHEMES, Case, Scheme
 from pulph.config import param
 
 G = 9.81
@@ -29,8 +29,10 @@ class Params:
     t_end: float = param(1.0, "s", "end time", lo=0.0, lo_open=True)
     scheme: str = param("delta-plus-sph", "", "numerical scheme", choices=SCHEMES)
     cfl: float = param(0.0, "-", "acoustic CFL number; 0 = the scheme's default (1.5 "
-                       "delta-plus-sph, 1.5 ULPH)", lo=0.0, hi=2.0)
+                       "delta-plus-sph, 1.0 ULPH)", lo=0.0, hi=2.0)
     snapshots: float = param(0.05, "s", "snapshot interval; 0 = start and end", lo=0.0)
+    lattice: str = param("square", "", "initial particle lattice (square is unstable under "
+                         "pressure at h = 1.35dx)", choices=LATTICES)
 
 
 # what --resume may change: the run's length and output schedule, not the flow
@@ -49,5 +51,6 @@ def build(p: Params) -> Case:
         scheme=Scheme.make(p.scheme, h_dx=p.h_dx, cfl=p.cfl),
         c0=10.0 * math.sqrt(2.0 * G * 2.0 * a), rho0=RHO0, nu=0.0, gravity=(0.0, -G),
         t_end=p.t_end, diag_interval=0.01, snapshot_interval=p.snapshots,
+        lattice=p.lattice,
         mach=0.3,  # the front runs at 2 sqrt(g 2a) = 0.14 c0; the run-up jet at 0.27 c0
     )

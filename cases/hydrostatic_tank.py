@@ -28,7 +28,7 @@ class Params:
     tg: float = param(20.0, "-", "end time in units of sqrt(H/g)", lo=0.0, lo_open=True)
     scheme: str = param("delta-plus-sph", "", "numerical scheme", choices=SCHEMES)
     cfl: float = param(0.0, "-", "acoustic CFL number; 0 = the scheme's default (1.5 "
-                       "delta-plus-sph, 1.5 ULPH)", lo=0.0, hi=2.0)
+                       "delta-plus-sph, 1.0 ULPH)", lo=0.0, hi=2.0)
     sides: str = param("slip", "", "side boundaries", choices=("slip", "noslip", "periodic"))
 
 

@@ -37,7 +37,7 @@ SHIFT_FLUXES = ("sum", "surface", "diff")
 # particle, "surface" = pairs with a free-surface or vicinity particle
 DELTA_U_SKIPS = ("none", "free", "surface")
 # per-scheme defaults of the options that differ (Scheme.make)
-_ULPH_DEFAULTS = {"cfl": 1.5, "shift_n": 0.4, "mass_flux": True, "delta_u": 0.01,
+_ULPH_DEFAULTS = {"cfl": 1.0, "shift_n": 0.4, "mass_flux": True, "delta_u": 0.01,
                   "delta_u_skip": "free"}
 SCHEME_DEFAULTS = {"delta-plus-sph": {"cfl": 1.5, "shift_n": 4.0, "mass_flux": False,
                                       "delta_u": 0.0, "delta_u_skip": "none"},
@@ -100,9 +100,9 @@ class Scheme:
         """The scheme ``name`` with its own defaults where cfl <= 0 or shift_n < 0.
 
         Measured defaults (docs/ulph_study.md): delta-plus-SPH CFL 1.5 and n = 4 (Sun et
-        al. 2019); the ULPH schemes CFL 1.5 as well (Part 7: with the present defaults at
-        h = 1.35dx, 1.5 gives the errors of 1.0 to 2-3 digits; the early variants of Part 1
-        went unstable above 1.0) and n = 0.4 as the seed's Eq. 7 prints it
+        al. 2019); the ULPH schemes CFL 1.0 (Part 7: 1.5 gives the standing wave's errors of
+        1.0 to 2-3 digits, but the dam break blows up within 8 steps at 1.5 at its free-surface
+        corner, against 0.3-0.4 s at 1.0) and n = 0.4 as the seed's Eq. 7 prints it
         (n = 4 is unstable at h = 1.35dx, dx = H/100), with the mass flux of the shifting
         (Part 5: without it the shifted particles carry their mass across the fluid, and Em
         drifts by 0.003 E0 per period at Re = 2500) and the velocity diffusion delta_u = 0.01
