@@ -62,7 +62,8 @@ def latest_state(run_dir: Path) -> Path:
     if not run_dir.is_dir():
         raise NoState(f"run folder {run_dir} does not exist")
     best, best_step = None, -1
-    candidates = [run_dir / name for name, *_ in snapshots(run_dir)]
+    # each file is opened once here (its attributes only), not again through snapshots()
+    candidates = [p for p in sorted(run_dir.glob("snapshot_*.h5")) if _SNAPSHOT.match(p.name)]
     if (run_dir / CHECKPOINT).exists():
         candidates.append(run_dir / CHECKPOINT)
     for p in candidates:
