@@ -56,23 +56,33 @@ def parse(argv):
         case = build_case("standing_wave", [f"{k}={v}" for k, v in sets.items()], scheme_sets)
     except ConfigError as e:
         raise SystemExit(f"energy_budget: {e}") from None
-    if not case.scheme.is_ulph:
+    if not case.scheme.name.startswith("ulph"):
         raise SystemExit("the budget is for the ULPH schemes: scheme=ulph-esdt or ulph")
     return case
 
 
 def term_powers(sim):
     """Per-particle power [W/m] of each term at the current stage-1 state."""
-    case, sch, loc = sim.case, sim.case.scheme, sim.loc
+    case, sch, loc = sim.case, sim.scheme, sim.nb.loc
     n = loc.n_own
-    rates = sim.ulph_rates
+
+    def rates(delta, mu, shift_terms, delta_u=None):
+        """The scheme's rates with these terms, on the prepared stage (a scheme variant
+        with the other options unchanged)."""
+        o = sch.options
+        opts = dataclasses.replace(o, delta=delta, shifting=bool(shift_terms) and o.shifting,
+                                   delta_u=o.delta_u if delta_u is None else delta_u)
+        aux = type(sch)(opts, dataclasses.replace(sch.scene, nu=mu / case.rho0))
+        aux.umax = sch.umax
+        aux._rates(sim.nb)
+        return aux.drho, aux.acc, aux.dmass if aux.evolves_mass else None
     m, u, rho = loc.mass[:n], loc.vel[:n], loc.rho[:n]
     w = m * case.c0**2 * (rho - case.rho0) / rho**2  # dEc/drho per particle
     d0, a0, _ = rates(0.0, 0.0, 0, 0.0)
-    d1, _, _ = rates(sch.delta, 0.0, 0, 0.0)
-    _, a2, _ = rates(0.0, sim.mu, 0, 0.0)
+    d1, _, _ = rates(sch.options.delta, 0.0, 0, 0.0)
+    _, a2, _ = rates(0.0, sch.mu, 0, 0.0)
     _, a4, _ = rates(0.0, 0.0, 0)  # the scheme's delta_u alone
-    d3, a3, dm = rates(0.0, 0.0, 1 if sch.shifting else 0, 0.0)
+    d3, a3, dm = rates(0.0, 0.0, 1 if sch.options.shifting else 0, 0.0)
     ku = lambda a: m * np.einsum("ij,ij->i", u, a)  # noqa: E731
     # with the mass flux, the masses' own rate moves Ep (m g y) and Ec (m c0^2 e(rho))
     ep = -m * sim.gravity[1] * loc.du[:n, 1]
@@ -88,18 +98,18 @@ def main(argv):
     case = parse(argv)
     sim = Simulation(case, MPI.COMM_SELF, None)
     cum = np.zeros((len(NAMES), 3))
-    plain = sim._rates_ulph
+    plain = sim._rates
     state = {"audit": False}
 
-    def audited(vel, umax, stage):
-        out = plain(vel, umax, stage)
+    def audited(stage, y):
+        out = plain(stage, y)
         if stage == 0 and state["audit"]:
-            cls = sim.loc.cls[: sim.loc.n_own]
+            cls = sim.nb.loc.cls[: sim.nb.loc.n_own]
             for t, p in enumerate(term_powers(sim)):
                 cum[t] += sim.dt * np.bincount(cls, weights=p, minlength=3)[:3]
         return out
 
-    sim._rates_ulph = audited
+    sim._rates = audited
     sim.sample()
     every = max(1, int(round(case.period / 4 / sim.dt)))
     print(f"budget in units of Em(0), per class inner/vicinity/free; {case.scheme}")

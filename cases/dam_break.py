@@ -14,7 +14,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from pulph.case import LATTICES, SCHEMES, Case, Scheme
+from pulph import schemes
+from pulph.case import LATTICES, Case, scheme_param
 from pulph.config import param
 
 G = 9.81
@@ -27,7 +28,7 @@ class Params:
     dx: float = param(0.02, "m", "initial particle spacing", lo=0.0, lo_open=True, hi=0.1)
     h_dx: float = param(2.0, "-", "smoothing length h / dx", lo=1.0, hi=3.0)
     t_end: float = param(1.0, "s", "end time", lo=0.0, lo_open=True)
-    scheme: str = param("delta-plus-sph", "", "numerical scheme", choices=SCHEMES)
+    scheme: str = scheme_param()
     cfl: float = param(0.0, "-", "acoustic CFL number; 0 = the scheme's default (1.5 "
                        "delta-plus-sph, 1.0 ULPH)", lo=0.0, hi=2.0)
     snapshots: float = param(0.05, "s", "snapshot interval; 0 = start and end", lo=0.0)
@@ -48,7 +49,7 @@ def build(p: Params) -> Case:
         velocity=lambda x, y: (0.0 * x, 0.0 * x),
         pressure=lambda x, y: RHO0 * G * (2.0 * a - y),
         boundaries={"left": "slip", "right": "slip", "bottom": "slip", "top": "open"},
-        scheme=Scheme.make(p.scheme, h_dx=p.h_dx, cfl=p.cfl),
+        scheme=schemes.make(p.scheme, h_dx=p.h_dx, cfl=p.cfl),
         c0=10.0 * math.sqrt(2.0 * G * 2.0 * a), rho0=RHO0, nu=0.0, gravity=(0.0, -G),
         t_end=p.t_end, diag_interval=0.01, snapshot_interval=p.snapshots,
         lattice=p.lattice,

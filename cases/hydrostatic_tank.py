@@ -13,7 +13,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from pulph.case import SCHEMES, Case, Scheme
+from pulph import schemes
+from pulph.case import Case, scheme_param
 from pulph.config import param
 
 G = 9.81
@@ -26,7 +27,7 @@ class Params:
     dx: float = param(0.025, "m", "initial particle spacing", lo=0.0, lo_open=True, hi=0.25)
     h_dx: float = param(2.0, "-", "smoothing length h / dx", lo=1.0, hi=3.0)
     tg: float = param(20.0, "-", "end time in units of sqrt(H/g)", lo=0.0, lo_open=True)
-    scheme: str = param("delta-plus-sph", "", "numerical scheme", choices=SCHEMES)
+    scheme: str = scheme_param()
     cfl: float = param(0.0, "-", "acoustic CFL number; 0 = the scheme's default (1.5 "
                        "delta-plus-sph, 1.0 ULPH)", lo=0.0, hi=2.0)
     sides: str = param("slip", "", "side boundaries", choices=("slip", "noslip", "periodic"))
@@ -45,7 +46,7 @@ def build(p: Params) -> Case:
         velocity=lambda x, y: (0.0 * x, 0.0 * x),
         pressure=lambda x, y: RHO0 * G * (p.depth - y),
         boundaries={"left": p.sides, "right": p.sides, "bottom": "slip", "top": "open"},
-        scheme=Scheme.make(p.scheme, h_dx=p.h_dx, cfl=p.cfl),
+        scheme=schemes.make(p.scheme, h_dx=p.h_dx, cfl=p.cfl),
         mach=0.01, c0=10.0 * math.sqrt(G * p.depth), rho0=RHO0, nu=0.0, gravity=(0.0, -G),
         t_end=p.tg * tscale, diag_interval=0.1 * tscale, snapshot_interval=0.0,
         period=None,

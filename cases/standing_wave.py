@@ -17,7 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pulph.case import LATTICES, SCHEMES, Case, Scheme
+from pulph import schemes
+from pulph.case import LATTICES, Case, scheme_param
 from pulph.config import param
 from pulph.reference import dispersion_root, inviscid_omega, linear_ivp
 
@@ -35,23 +36,13 @@ class Params:
     periods: float = param(5.0, "T", "end time in wave periods T = 2 pi / omega",
                            lo=0.0, lo_open=True, hi=1000.0)
     eps: float = param(0.1, "-", "wave steepness 2A/H", lo=0.0, hi=0.5)
-    scheme: str = param("delta-plus-sph", "", "numerical scheme", choices=SCHEMES)
+    scheme: str = scheme_param()
     cfl: float = param(0.0, "-", "acoustic CFL number, dt = cfl h / c0; 0 = the scheme's "
                        "default (1.5 delta-plus-sph, 1.0 ULPH)", lo=0.0, hi=2.0)
     depth: float = param(1.0, "m", "still-water depth H", lo=0.0, lo_open=True)
     length: float = param(2.0, "m", "tank length L (a multiple of the wavelength)",
                           lo=0.0, lo_open=True)
     wavelength: float = param(1.0, "m", "wavelength lambda", lo=0.0, lo_open=True)
-    shifting: bool = param(True, "", "particle shifting (with its consistent terms)")
-    shift_ma: float = param(0.0, "-", "fixed shifting Mach number; 0 = max speed / c0",
-                            lo=0.0, hi=1.0)
-    shift_cap: float = param(0.0, "-", "limit |du| to shift_cap * U_max; 0 = no limit",
-                             lo=0.0, hi=100.0)
-    shift_n: float = param(-1.0, "-", "anti-clumping exponent n in chi; -1 = the scheme's "
-                           "default (4 delta-plus-sph, 0.4 ULPH)", lo=-1.0, hi=10.0)
-    u_div_du: bool = param(True, "", "include -u div(du) in momentum")
-    viscous: str = param("mc", "", "ULPH viscous form", choices=("mc", "laplacian"))
-    diag_div: bool = param(False, "", "ULPH: diagonal-average M in div u and div du")
     lattice: str = param("hex", "", "initial particle lattice (square is unstable under "
                          "pressure at h = 1.35dx)", choices=LATTICES)
     samples: int = param(40, "1/T", "diagnostic samples per period", lo=1, hi=10000)
@@ -107,10 +98,7 @@ def build(p: Params) -> Case:
         velocity=velocity, pressure=pressure,
         boundaries={"left": "periodic", "right": "periodic", "bottom": "slip", "top": "open"},
         mach=2.0 * u0 / c0,  # twice the initial peak speed
-        scheme=Scheme.make(p.scheme, h_dx=p.h_dx, cfl=p.cfl, shifting=p.shifting,
-                           shift_ma=p.shift_ma, shift_cap=p.shift_cap,
-                           shift_n=p.shift_n, u_div_du=p.u_div_du, viscous=p.viscous,
-                           diag_div=p.diag_div),
+        scheme=schemes.make(p.scheme, h_dx=p.h_dx, cfl=p.cfl),
         c0=c0, rho0=RHO0, nu=nu, gravity=(0.0, -G), t_end=p.periods * period,
         diag_interval=period / p.samples, snapshot_interval=p.snapshots * period,
         period=period, reference=reference, reference_curves=curves, probes=probes,

@@ -13,7 +13,6 @@ See ``cases/README.md`` for a worked example.
 
 from __future__ import annotations
 
-import dataclasses
 import importlib.util
 import sys
 from collections.abc import Callable
@@ -22,104 +21,18 @@ from pathlib import Path
 
 import numpy as np
 
-from pulph.config import ConfigError, param, resolve, split_pairs
+from pulph import schemes
+from pulph.config import ConfigError, param, resolve
 
 CASES_DIR = Path(__file__).resolve().parent.parent / "cases"
-SCHEMES = ("delta-plus-sph", "ulph-esdt", "ulph")
-VISCOUS_FORMS = ("mc", "laplacian")
-# ULPH vicinity shift: "chi" (seed Eq. 6 as printed), "tangent" (projected on the surface
-# tangent, as delta-plus-SPH does), "none" (not shifted), "full" (inner formula, projected)
-VICINITY_SHIFTS = ("chi", "tangent", "none", "full")
-# ULPH Eq. 9 fluxes: "sum" as printed, "surface" = difference form (j - i) on free-surface
-# and vicinity rows, "diff" = difference form on every row
-SHIFT_FLUXES = ("sum", "surface", "diff")
-# ULPH velocity diffusion pairs left out: "none", "free" = pairs with a free-surface
-# particle, "surface" = pairs with a free-surface or vicinity particle
-DELTA_U_SKIPS = ("none", "free", "surface")
-# per-scheme defaults of the options that differ (Scheme.make)
-_ULPH_DEFAULTS = {"cfl": 1.0, "shift_n": 0.4, "mass_flux": True, "delta_u": 0.01,
-                  "delta_u_skip": "free"}
-SCHEME_DEFAULTS = {"delta-plus-sph": {"cfl": 1.5, "shift_n": 4.0, "mass_flux": False,
-                                      "delta_u": 0.0, "delta_u_skip": "none"},
-                   "ulph-esdt": dict(_ULPH_DEFAULTS), "ulph": dict(_ULPH_DEFAULTS)}
 SIDES = ("left", "right", "bottom", "top")
 KINDS = ("periodic", "slip", "noslip", "open")
 LATTICES = ("square", "hex")
 
 
-@dataclass(frozen=True)
-class Scheme:
-    """Scheme name and options (reference numerics.md §3, §8).
-
-    Cases set these from their own parameters; ``--scheme KEY=VALUE`` on the command line
-    overrides any field afterwards (checked against the ranges declared here).
-    """
-
-    name: str = param("delta-plus-sph", "", "numerical scheme", choices=SCHEMES)
-    h_dx: float = param(2.0, "-", "smoothing length over particle spacing", lo=1.0, hi=3.0)
-    cfl: float = param(1.5, "-", "acoustic CFL number, dt = cfl h / c0", lo=0.05, hi=2.0)
-    delta: float = param(0.1, "-", "density diffusion coefficient", lo=0.0, hi=1.0)
-    delta_u: float = param(0.0, "-", "ULPH: velocity diffusion coefficient (not in the seed; "
-                           "0 = off)", lo=0.0, hi=1.0)
-    delta_u_skip: str = param("none", "", "ULPH: velocity diffusion pairs left out (with a "
-                              "free-surface particle, or with a surface or vicinity one)",
-                              choices=DELTA_U_SKIPS)
-    shifting: bool = param(True, "", "particle shifting (and its consistent terms)")
-    shift_r: float = param(0.2, "-", "anti-clumping amplitude R", lo=0.0, hi=10.0)
-    shift_n: float = param(4.0, "-", "anti-clumping exponent n", lo=0.0, hi=10.0)
-    shift_ma: float = param(0.0, "-", "fixed shifting Mach number; 0 = max speed / c0",
-                            lo=0.0, hi=1.0)
-    shift_cap: float = param(0.0, "-", "limit |du| to shift_cap * U_max; 0 = no limit",
-                             lo=0.0, hi=100.0)
-    u_div_du: bool = param(True, "", "include -u (div du) in momentum (§2.9)")
-    free_surface: bool = param(True, "", "free-surface detection (where there is one)")
-    viscous: str = param("mc", "", "ULPH viscous form", choices=VISCOUS_FORMS)
-    m_prime: bool = param(False, "", "ULPH: diagonal M' (Eq. 5) on free-surface and vicinity "
-                          "rows")
-    m_iso: float = param(0.5, "-", "ULPH: operator matrix (1 - m_iso) M^-1 + m_iso (2/tr M) I; "
-                         "0 = Eq. 4 as printed (docs/ulph_study.md Part 4)", lo=0.0,
-                         hi=1.0)
-    grad_full: bool = param(True, "", "ULPH: full M^-1 (not M') for <grad rho> in the diffusion")
-    shift_flux: str = param("diff", "", "ULPH form of <div(rho du)>, <div(u du)>: sum form, "
-                            "difference form near the surface, or everywhere",
-                            choices=SHIFT_FLUXES)
-    strict_inner: bool = param(True, "", "ULPH: ESDT shifting only where i and all its "
-                               "neighbours are inner")
-    vicinity_shift: str = param("none", "", "ULPH vicinity shift", choices=VICINITY_SHIFTS)
-    surface_normal: bool = param(False, "", "vicinity normals from the free-surface neighbours")
-    freeze_free: bool = param(False, "", "ULPH study switch: drho/dt = 0 on free-surface rows")
-    phi_sph: bool = param(False, "", "ULPH: SPH kernel-gradient weight in the diffusion")
-    mass_flux: bool = param(False, "", "ULPH: ALE mass flux of the shifting, dm/dt = V "
-                            "<div(rho du)> (not in the seed; docs/ulph_study.md Part 5)")
-    # 2/tr(M) I instead of M^-1 in div u and div du breaks the energy pairing with the
-    # Eq. 4 pressure gradient (docs/ulph_study.md), hence off
-    diag_div: bool = param(False, "", "ULPH: diagonal-average M in div u and div du")
-
-    @classmethod
-    def make(cls, name: str, cfl: float = 0.0, shift_n: float = -1.0, **kw) -> Scheme:
-        """The scheme ``name`` with its own defaults where cfl <= 0 or shift_n < 0.
-
-        Measured defaults (docs/ulph_study.md): delta-plus-SPH CFL 1.5 and n = 4 (Sun et
-        al. 2019); the ULPH schemes CFL 1.0 (Part 7: 1.5 gives the standing wave's errors of
-        1.0 to 2-3 digits, but the dam break blows up within 8 steps at 1.5 at its free-surface
-        corner, against 0.3-0.4 s at 1.0) and n = 0.4 as the seed's Eq. 7 prints it
-        (n = 4 is unstable at h = 1.35dx, dx = H/100), with the mass flux of the shifting
-        (Part 5: without it the shifted particles carry their mass across the fluid, and Em
-        drifts by 0.003 E0 per period at Re = 2500) and the velocity diffusion delta_u = 0.01
-        (Part 5: without it the inviscid wave feeds grid-scale noise and loses 3 % of its
-        energy per period; with it 0.3 %), left out on the pairs with a free-surface
-        particle (Part 6: there the truncated support's first-order <grad u> makes it act on
-        the wave itself; 0.24 % per period).
-        """
-        d = SCHEME_DEFAULTS.get(name, SCHEME_DEFAULTS["delta-plus-sph"])
-        for key in ("mass_flux", "delta_u", "delta_u_skip"):
-            kw.setdefault(key, d[key])
-        return cls(name=name, cfl=cfl if cfl > 0 else d["cfl"],
-                   shift_n=shift_n if shift_n >= 0 else d["shift_n"], **kw)
-
-    @property
-    def is_ulph(self) -> bool:
-        return self.name in ("ulph-esdt", "ulph")
+def scheme_param(default="delta-plus-sph"):
+    """The ``scheme`` parameter of a case: a name in the registry (pulph/schemes)."""
+    return param(default, "", "numerical scheme: " + ", ".join(schemes.REGISTRY))
 
 
 @dataclass
@@ -139,7 +52,7 @@ class Case:
     velocity: Callable
     pressure: Callable
     boundaries: dict[str, str]
-    scheme: Scheme
+    scheme: schemes.Choice  # the scheme and its options (pulph/schemes)
     c0: float
     rho0: float = 1000.0
     nu: float = 0.0  # kinematic viscosity [m^2/s], 0 = inviscid
@@ -175,21 +88,6 @@ class Case:
         if not 0.0 < self.mach < 1.0:
             raise ConfigError(f"mach={self.mach:g} must be in (0, 1): the largest |u|/c0 "
                               "the flow is expected to reach")
-        if self.scheme.name not in SCHEMES:
-            raise ConfigError(f"unknown scheme {self.scheme.name!r}; valid: "
-                              + ", ".join(SCHEMES))
-        if self.scheme.delta_u > 0 and not self.scheme.is_ulph:
-            raise ConfigError(f"delta_u is a ULPH option, not one of {self.scheme.name}; valid: "
-                              "delta_u=0, or scheme ulph-esdt or ulph")
-        if self.scheme.mass_flux and not self.scheme.is_ulph:
-            raise ConfigError(f"mass_flux is a ULPH option, not one of {self.scheme.name}; valid: "
-                              "mass_flux=0, or scheme ulph-esdt or ulph")
-        if self.scheme.vicinity_shift not in VICINITY_SHIFTS:
-            raise ConfigError(f"unknown vicinity shift {self.scheme.vicinity_shift!r}; valid: "
-                              + ", ".join(VICINITY_SHIFTS))
-        if self.scheme.viscous not in VISCOUS_FORMS:
-            raise ConfigError(f"unknown viscous form {self.scheme.viscous!r}; valid: "
-                              + ", ".join(VISCOUS_FORMS))
         for side in SIDES:
             kind = self.boundaries.get(side)
             if kind not in KINDS:
@@ -307,17 +205,12 @@ def build_case(name_or_path: str, overrides, scheme_overrides=()) -> Case:
     case.source = str(p.resolve()) if p.suffix == ".py" and p.exists() else str(name_or_path)
     case.run_control = tuple(getattr(mod, "RUN_CONTROL", ()))
     if scheme_overrides:
-        case.scheme = override_scheme(case.scheme, scheme_overrides)
+        over = dict(scheme_overrides) if isinstance(scheme_overrides, dict) else scheme_overrides
+        if isinstance(over, dict) and "name" in over:  # a stored config's scheme
+            name = over.pop("name")
+            if name != case.scheme.name:
+                raise ConfigError(f"the stored scheme {name} is not the case's "
+                                  f"{case.scheme.name}")
+        case.scheme = case.scheme.with_overrides(over)
     case.validate()
     return case
-
-
-def override_scheme(scheme: Scheme, overrides) -> Scheme:
-    """``scheme`` with the fields in ``overrides`` (KEY=VALUE strings or a dict) replaced.
-
-    Raises ConfigError for an unknown field (listing the valid ones) or a bad value.
-    """
-    new = resolve(Scheme, overrides)  # parses and checks the overridden fields
-    keys = overrides.keys() if isinstance(overrides, dict) else [k for k, _ in
-                                                                  split_pairs(overrides)]
-    return dataclasses.replace(scheme, **{k: getattr(new, k) for k in keys})

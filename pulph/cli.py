@@ -89,11 +89,14 @@ def main(argv=None) -> int:
                     sys.stdout.write(f"{name:20s} {desc}\n")
             return 0
         if args.schemes:
-            from pulph.case import Scheme
+            from pulph.schemes import REGISTRY
 
             if rank == 0:
-                for name, default, unit, rng, hlp in describe(Scheme):
-                    sys.stdout.write(f"{name:14s} {default!s:>14s} {unit:3s} {rng:28s} {hlp}\n")
+                for scheme, cls in REGISTRY.items():
+                    sys.stdout.write(f"{scheme}:\n")
+                    for name, default, unit, rng, hlp in describe(cls.Options):
+                        sys.stdout.write(f"  {name:14s} {default!s:>14s} {unit:3s} {rng:28s} "
+                                         f"{hlp}\n")
             return 0
         if args.steps is not None and args.steps < 0:
             raise ConfigError(f"--steps={args.steps} must be >= 0")

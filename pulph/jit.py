@@ -10,7 +10,7 @@ Environment switches (read once, at import):
 
 Kernels are compiled with ``fastmath=False`` so that results do not depend on
 the vectoriser's reassociation, which keeps 1-, 2- and 3-rank runs comparable.
-Under MPI, :func:`pulph.simulation.warm_up` compiles on rank 0 first, behind a
+Under MPI, :func:`pulph.warmup.warm_up` compiles on rank 0 first, behind a
 barrier, so that two ranks never write the same cache entry at once
 (numba issues #4807, #10128).
 """

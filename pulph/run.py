@@ -101,62 +101,28 @@ def resume_case(comm, run_dir: Path, sets=()):
 
 
 def plan_lines(sim) -> list[str]:
-    """Human-readable plan: decomposition, h, dt, loops and exchanges per step."""
+    """Human-readable plan: decomposition, h, dt, then the scheme's loops and exchanges
+    (from the same plans that drive the run, pulph/schemes/base.py)."""
     case, sch = sim.case, sim.case.scheme
     counts = sim.slabs.counts(len(sim.ids))
     lines = [
         f"case {case.name}: {sim.n_total} particles, dx={case.dx:g} m, h={sim.h:g} m "
         f"(h/dx={sch.h_dx:g}), dt={sim.dt:.4g} s, {sim.n_steps} steps to t={case.t_end:g} s",
-        f"scheme {sch.name}: c0={case.c0:.4g} m/s, nu={case.nu:.4g} m^2/s, cfl={sch.cfl:g}, "
-        f"delta={sch.delta}, shifting={'on' if sch.shifting else 'off'} (R={sch.shift_r:g}, "
-        f"n={sch.shift_n:g}), free-surface detection={'on' if sim.has_free_surface else 'off'}",
+        f"c0={case.c0:.4g} m/s, nu={case.nu:.4g} m^2/s, free-surface detection="
+        f"{'on' if sim.has_free_surface else 'off'}, walls: "
+        + (", ".join(f"{'xy'[a]}={w:g} ({'no-slip' if ns else 'slip'})"
+                     for a, w, ns in sim.walls) or "none"),
         f"ranks {sim.size}, halo radius {sim.radius:.4g} m",
     ]
-    if sch.is_ulph:
-        lines.insert(2, f"ULPH options: m_iso={sch.m_iso:g}, m_prime={sch.m_prime}, "
-                        f"strict_inner={sch.strict_inner}, "
-                        f"vicinity_shift={sch.vicinity_shift}, shift_flux={sch.shift_flux}, "
-                        f"diag_div={sch.diag_div}, u_div_du={sch.u_div_du}, "
-                        f"mass_flux={sch.mass_flux}, delta_u={sch.delta_u:g}, "
-                        f"delta_u_skip={sch.delta_u_skip}")
     for r in range(sim.size):
         lines.append(f"  rank {r}: x in [{sim.bounds[r]:.4f}, {sim.bounds[r + 1]:.4f}) m, "
                      f"{counts[r]} particles")
     lines.append("per step: migrate (alltoall counts + payload), halo plan (counts), "
                  "halo ids/positions/masses, ghosts, neighbour lists")
-    fs = ("free-surface detection -> exchange is_free -> classes; "
-          if sim.has_free_surface else "")
-    visc = ""
-    if sim.mu > 0:
-        visc = ", viscous " + (sch.viscous if sch.is_ulph else "mc")
-    grad_u = sch.is_ulph and sch.delta_u > 0  # <grad u>_j: the ULPH velocity diffusion
-    reads = [name for name, on in (("grad rho", sch.delta > 0), ("du", sch.shifting),
-                                   ("grad u", grad_u)) if on]
-    ex = ("exchange " + ", ".join(reads) + " -> ") if reads else ""
-    if sch.is_ulph:
-        esdt_rows = sch.strict_inner and sch.shifting
-        cls_read = esdt_rows or (grad_u and sch.delta_u_skip != "none")
-        cls_ex = ("exchange classes -> " if sim.has_free_surface and cls_read else "")
-        cls_ex += ("loop ESDT rows; " if sim.has_free_surface and esdt_rows else "")
-        cls_ex = cls_ex.replace("-> ", "; ") if cls_ex.endswith("-> ") else cls_ex
-        once = (fs + cls_ex + "loop moments (M^-1" + (", M' near the surface" if sch.m_prime
-                                                        else "")
-                + (f", isotropic blend {sch.m_iso:g}" if sch.m_iso > 0 else "")
-                + ") -> exchange M^-1")
-        body = ("loop prepare (ULPH grad rho, shifting du" + (", grad u" if grad_u else "")
-                + (", ESDT" if sch.name == "ulph-esdt" else "") + ") -> " + ex
-                + "loop rates (continuity, momentum" + visc
-                + (", mass flux" if sim.evolve_mass else "") + ")")
-    else:
-        once = fs.rstrip("; ")
-        body = ("loop prepare (L-corrected grad rho, shifting du) -> " + ex
-                + "loop rates (continuity, momentum" + visc + ")")
     probes = (", free-surface elevation at x = " + ", ".join(f"{x:g}" for x in sim.probes)
               + " m" if len(sim.probes) else "")
     lines.append(f"per sample: energies{probes} (one Allreduce)")
-    state = "pos/vel/rho/mass" if sim.evolve_mass else "pos/vel/rho"
-    lines.append(f"per RK4 stage (x4): exchange {state} -> ghosts -> "
-                 + (f"[stage 1 only: {once}] -> " if once else "") + body)
+    lines += sim.scheme.describe()
     return lines
 
 
@@ -197,7 +163,6 @@ def run(case: Case, comm, out: Path, steps: int | None, resume_from: Path | None
     """A whole run into ``out``; exit status 0 (done), 3 (unstable) or 4 (stopped by a
     signal, with a checkpoint to resume from). Collective."""
     from pulph.simulation import Stopped, Unstable
-    from pulph.warmup import warm_up
 
     threads = configure_threads(comm)
     if comm.Get_rank() == 0:
@@ -205,18 +170,17 @@ def run(case: Case, comm, out: Path, steps: int | None, resume_from: Path | None
         if resume_from is None:
             _clear_earlier_run(out)
     comm.Barrier()
-    warm_up(comm)
     sim = _make(case, comm, out)
     if resume_from is not None:
         sim.restore(resume_from)
     sim.checkpoint_every = 60.0 * checkpoint_minutes
     for line in plan_lines(sim):
         log.info(line)
-    sch = case.scheme
-    if sch.is_ulph and abs(sch.h_dx - 1.35) > 1e-9 and comm.Get_rank() == 0:
-        log.warning("the ULPH defaults are tuned at h = 1.35dx; at h = 1.6dx and 2dx the "
-                    "standing wave's Em error was 20 to 140 times larger (README, Results: "
-                    "error against cost)")
+    tuned = getattr(sim.scheme, "tuned_h_dx", None)
+    if tuned and abs(case.scheme.h_dx - tuned) > 1e-9 and comm.Get_rank() == 0:
+        log.warning("the %s defaults are tuned at h = %gdx; at h = 1.6dx and 2dx the "
+                    "standing wave's Em error was 20 to 140 times larger (docs/method.md, "
+                    "error against cost)", case.scheme.name, tuned)
     log.info("output in %s, %d Numba thread(s) per rank", out, threads)
     try:
         with _stop_on_signals(sim):

@@ -20,30 +20,23 @@ from pathlib import Path
 import numpy as np
 from mpi4py import MPI
 
-from pulph.case import DELTA_U_SKIPS, SHIFT_FLUXES, VICINITY_SHIFTS, Case
+from pulph.case import Case
 from pulph.config import ConfigError
+from pulph.integrator import RK4
 from pulph.io import restart
 from pulph.io.diagnostics import Diagnostics
 from pulph.io.snapshot import read_snapshot, write_snapshot
 from pulph.io.xdmf import write_xdmf
-from pulph.neighbours.cells import neighbour_lists
+from pulph.neighbourhood import Neighbourhood
 from pulph.parallel.comm import first_error
 from pulph.parallel.exchange import Slabs
 from pulph.parallel.slabs import balanced_bounds, imbalance
-from pulph.physics import deltaplus, freesurface, ulph
 from pulph.physics.energy import local_energies
 from pulph.physics.eos import density, pressure
 from pulph.physics.probes import local_surface_sums, surface_height
-from pulph.physics.timestep import time_step
-from pulph.physics.walls import (
-    ghost_key,
-    mirror_density_gradient,
-    mirror_state,
-    mirror_vector,
-    mirror_velocity_gradient,
-    reflect_escaped,
-)
-from pulph.state import GhostLayer, Local
+from pulph.physics.walls import reflect_escaped
+from pulph.schemes import Scene
+from pulph.warmup import warm_up
 
 log = logging.getLogger(__name__)
 
@@ -63,9 +56,6 @@ class Stopped(RuntimeError):
     """A stop was requested (a signal on some rank); the state is in the checkpoint."""
 
 
-_NO_DMASS = np.zeros(1)  # dm/dt placeholder for the rates kernel without the mass flux
-
-
 class Simulation:
     """One run of a case on a communicator (serial = one rank, same code).
 
@@ -77,20 +67,19 @@ class Simulation:
         self.rank, self.size = comm.Get_rank(), comm.Get_size()
         sch = case.scheme
         self.h = case.h
-        # chi of Eq. 7 for the ULPH shifting (delta-plus-SPH has its own n = 4 fast path)
-        self.chi_tab = (ulph.chi_table(case.h, case.dx, sch.shift_r, sch.shift_n)
-                        if sch.is_ulph else None)
         # halo radius: the skin the case's Mach number may need; the neighbour radius of
         # each step (nbr_radius) lies between 2h (1 + SKIN) and it
         self.skin_max = max(SKIN, 0.5 * SKIN_MOTION * case.mach * sch.cfl)
         self.radius = 2.0 * self.h * (1.0 + self.skin_max)
         self.nbr_radius = 2.0 * self.h * (1.0 + SKIN)
         self.gravity = np.asarray(case.gravity, dtype=np.float64)
-        self.mu = case.rho0 * case.nu
-        self.dt = time_step(sch.cfl, self.h, case.c0, case.nu, float(np.hypot(*case.gravity)))
         self.has_free_surface = sch.free_surface and case.boundaries["top"] == "open"
-        # particle masses evolve only with the ULPH mass flux, which only shifting drives
-        self.evolve_mass = sch.mass_flux and sch.shifting
+        self.scheme = sch.build(Scene(case.dx, self.h, case.c0, case.rho0, case.nu,
+                                      tuple(case.gravity), self.has_free_surface))
+        warm_up(comm, [self.scheme])  # compile its loops, rank 0 first
+        self.dt = self.scheme.time_step()
+        self.evolve_mass = self.scheme.evolves_mass
+        self.integrator = RK4()
         self.t = 0.0
         self.step_count = 0
         self.wall = 0.0
@@ -98,19 +87,21 @@ class Simulation:
         self._decompose()
         self._init_particles()
         self.walls = self._walls()
+        self.nb = Neighbourhood(self.slabs, self.walls, self.gravity, case.rho0, case.c0,
+                                self.h, self.scheme.fields())
         n_total = comm.allreduce(len(self.ids))
         self.n_total = n_total
         self.probes = np.asarray(case.probes if self.has_free_surface else (), np.float64)
         if len(self.probes):  # the probes read the classes: classify the initial state
             self._begin_step()
-            self._refresh_state(self.pos, self.vel, self.rho)
+            self.nb.refresh_state(self.pos, self.vel, self.rho)
             self._classify()
         e, y0 = self._reductions()
         self.e0 = e  # (Ek, Ep, Ec) at t = 0
         self.y0 = y0  # surface height at the probes at t = 0 [m]
         cfg = {"case": case.name, "source": case.source,
                "params": asdict(case.params) if case.params else {},
-               "scheme": asdict(sch), "c0": case.c0, "rho0": case.rho0, "nu": case.nu,
+               "scheme": sch.asdict(), "c0": case.c0, "rho0": case.rho0, "nu": case.nu,
                "gravity": list(case.gravity), "h": self.h, "dt": self.dt,
                "ranks": self.size, "n_particles": n_total}
         self.config_json = json.dumps(cfg, default=str)
@@ -188,219 +179,23 @@ class Simulation:
         self.rho = np.ascontiguousarray(floats[:, 4])
         self.mass = np.ascontiguousarray(floats[:, 5])
         self.cls_own = floats[:, 6].astype(np.int8)
-        plan = self.slabs.plan(self.pos[:, 0])
-        self.plan = plan
-        n_own = len(ids)
-        halo_ids = self.slabs.exchange(plan, ids)
-        halo_pos = self.slabs.exchange(plan, self.pos, shift_col0=True)
-        halo_mass = self.slabs.exchange(plan, self.mass)
-        # ghost layers: sources are any earlier row within the radius of the wall
-        layers = []
-        row = n_own + plan.n_recv
-        cur_pos = np.concatenate([self.pos, halo_pos])
-        cur_kind = np.zeros(row, np.int64)  # mirror bits of each row (0 = real particle)
-        cur_ids = np.concatenate([ids, halo_ids])
-        for axis, w, no_slip in self.walls:
-            src = np.flatnonzero(np.abs(cur_pos[:, axis] - w)
-                                 < self.nbr_radius).astype(np.int64)
-            gpos = cur_pos[src].copy()
-            gpos[:, axis] = 2.0 * w - gpos[:, axis]
-            layers.append(GhostLayer(axis, w, no_slip, src, row))
-            row += len(src)
-            cur_pos = np.concatenate([cur_pos, gpos])
-            cur_kind = np.concatenate([cur_kind, cur_kind[src] ^ (1 << axis)])
-            cur_ids = np.concatenate([cur_ids, cur_ids[src]])
-        loc = Local.allocate(n_own, plan.n_recv, row - n_own - plan.n_recv)
-        loc.layers = layers
-        loc.ids[:] = cur_ids
-        loc.key[:] = ghost_key(cur_ids, cur_kind)
-        loc.pos[:] = cur_pos
-        loc.mass[:n_own] = self.mass
-        loc.mass[n_own:n_own + plan.n_recv] = halo_mass
-        self.loc = loc
-        self.nbr_start, self.nbr_index = neighbour_lists(n_own, loc.pos, self.nbr_radius,
-                                                         loc.key)
+        self.nb.build(ids, self.pos, self.mass, self.nbr_radius)
 
     # ------------------------------------------------------------ stage pieces
-    def _refresh_state(self, pos, vel, rho, mass=None):
-        """Owned stage state into the local rows; halo by exchange; ghosts by mirroring.
-
-        mass : the stage masses when they evolve (the ULPH mass flux), else None: the masses
-        of _begin_step stand for the whole step.
-        """
-        loc, n = self.loc, self.loc.n_own
-        loc.pos[:n], loc.vel[:n], loc.rho[:n] = pos, vel, rho
-        cols = [pos, vel, rho] if mass is None else [pos, vel, rho, mass]
-        recv = self.slabs.exchange(self.plan, np.column_stack(cols), shift_col0=True)
-        a, b = n, n + self.plan.n_recv
-        loc.pos[a:b], loc.vel[a:b], loc.rho[a:b] = recv[:, 0:2], recv[:, 2:4], recv[:, 4]
-        if mass is not None:
-            loc.mass[:n] = mass
-            loc.mass[a:b] = recv[:, 5]
-            loc.rho_src[:b] = loc.rho[:b]
-            for g in loc.layers:
-                loc.rho_src[g.first:g.first + len(g.src)] = loc.rho_src[g.src]
-        case = self.case
-        for g in loc.layers:
-            s, e = g.first, g.first + len(g.src)
-            pg, vg, rg, mg = mirror_state(g.axis, g.wall, g.no_slip, self.gravity, case.rho0,
-                                          case.c0, loc.pos[g.src], loc.vel[g.src],
-                                          loc.rho[g.src], loc.mass[g.src])
-            loc.pos[s:e], loc.vel[s:e], loc.rho[s:e], loc.mass[s:e] = pg, vg, rg, mg
-
-    def _refresh_rows(self, arrays, mirror):
-        """Halo and ghost rows of per-particle fields computed on owned rows.
-
-        arrays : list of local arrays; mirror : list of callables (axis, no_slip, values)
-        -> ghost values, or None to copy the source value. Layers are filled in order, so
-        corner ghosts mirror the ghosts of an earlier layer.
-        """
-        loc, n = self.loc, self.loc.n_own
-        if arrays:
-            cols = [a[:n].reshape(n, int(np.prod(a.shape[1:]))).astype(np.float64) for a in arrays]
-            recv = self.slabs.exchange(self.plan, np.column_stack(cols))
-            c = 0
-            for a in arrays:
-                w = 1 if a.ndim == 1 else a.shape[1]
-                val = recv[:, c:c + w]
-                a[n:n + self.plan.n_recv] = val[:, 0] if a.ndim == 1 else val
-                c += w
-        for g in loc.layers:
-            s, e = g.first, g.first + len(g.src)
-            for a, m in zip(arrays, mirror, strict=True):
-                a[s:e] = a[g.src] if m is None else m(g.axis, g.no_slip, a[g.src])
-
     def _classify(self):
-        """Free-surface detection and classes, once per step (numerics.md §2.10)."""
-        loc, n = self.loc, self.loc.n_own
-        if not self.has_free_surface:
-            loc.cls[:] = freesurface.INNER
-            loc.esdt_row[:] = 1
-            return
-        freesurface.detect_free_surface(n, loc.pos, loc.rho, loc.mass, self.nbr_start,
-                                        self.nbr_index, self.h, loc.lam, loc.normal,
-                                        loc.is_free)
-        self._refresh_rows([loc.is_free], [None])
-        freesurface.classify(n, loc.pos, self.nbr_start, self.nbr_index, loc.is_free,
-                             self.h, 1 if self.case.scheme.surface_normal else 0, loc.cls,
-                             loc.dist_free, loc.normal)
-        self.cls_own = loc.cls[:n].copy()
-        sch = self.case.scheme
-        # the ESDT branch of Eq. 6 and the velocity diffusion's pair skip read the
-        # neighbours' classes
-        if sch.is_ulph and ((sch.shifting and sch.strict_inner)
-                            or (sch.delta_u > 0 and sch.delta_u_skip != "none")):
-            self._refresh_rows([loc.cls], [None])
-        if sch.is_ulph and sch.shifting:
-            # once per step, like the classes: the stage positions differ by O(dt u)
-            ulph.esdt_rows(n, loc.pos, self.nbr_start, self.nbr_index, self.h, loc.cls,
-                           1 if sch.strict_inner else 0, loc.esdt_row)
+        """The scheme's once-per-step loops (free-surface classes, moments) on the first
+        stage's state; keeps the owned classes for outputs and the next step."""
+        self.scheme.first_stage(self.nb)
+        self.cls_own = self.nb.loc.cls[:self.nb.loc.n_own].copy()
 
-    def _rates(self, pos, vel, rho, mass, stage, umax):
-        """Right-hand sides (dpos, dvel, drho, dmass) of the owned rows at one RK stage;
-        dmass is None and mass ignored unless the scheme has the mass flux."""
-        self._refresh_state(pos, vel, rho, mass if self.evolve_mass else None)
+    def _rates(self, stage, y):
+        """Right-hand sides of the integrated fields y = (pos, vel, rho[, mass]) of the
+        owned rows at one stage (None for the masses unless they evolve)."""
+        pos, vel, rho = y[0], y[1], y[2]
+        self.nb.refresh_state(pos, vel, rho, y[3] if self.evolve_mass else None)
         if stage == 0:
             self._classify()
-        if self.case.scheme.is_ulph:
-            return self._rates_ulph(vel, umax, stage)
-        return (*self._rates_deltaplus(vel, umax), None)
-
-    def _refresh_grad_du(self):
-        """Halo and ghost rows of <grad rho>, du and <grad u>, each only if the scheme reads
-        it, in one exchange.
-
-        <grad rho>_j enters only the density diffusion (delta > 0), du_j only the shifting
-        terms and <grad u>_j only the ULPH velocity diffusion (delta_u > 0); unread rows
-        stay at the zeros they were allocated with.
-        """
-        loc, sch = self.loc, self.case.scheme
-        g, rho0, c0 = self.gravity, self.case.rho0, self.case.c0
-        arrays, mirrors = [], []
-        if sch.delta > 0:
-            arrays.append(loc.gradrho)
-            mirrors.append(lambda ax, _, v: mirror_density_gradient(ax, g, rho0, c0, v))
-        if sch.shifting:
-            arrays.append(loc.du)
-            mirrors.append(lambda ax, _, v: mirror_vector(ax, v))
-        if sch.is_ulph and sch.delta_u > 0:  # <grad u>_j enters the velocity diffusion
-            arrays.append(loc.gradu)
-            mirrors.append(mirror_velocity_gradient)
-        if arrays:
-            self._refresh_rows(arrays, mirrors)
-
-    def _rates_ulph(self, vel, umax, stage):
-        """ULPH(-ESDT): moments -> exchange M^-1 -> gradients, shifting -> exchange -> rates.
-
-        M, M' and their inverses are computed once per step, at stage 0, like the
-        classification (numerics.md §2.10): energy consistency only needs the same matrix in
-        the pressure gradient and the divergence, and this saves a loop and an exchange in
-        three of the four stages.
-        """
-        sch, loc = self.case.scheme, self.loc
-        n = loc.n_own
-        esdt = 1 if sch.name == "ulph-esdt" else 0
-        if stage == 0:
-            ulph.moments(n, loc.pos, loc.rho, loc.mass, self.nbr_start, self.nbr_index,
-                         self.h, loc.cls, 5.0 / 18.0 * self.h**2, 1 if sch.m_prime else 0,
-                         sch.m_iso, loc.minv, loc.minv_full, loc.mdiag)
-            # M^-1 of neighbours is read by the pressure gradient and the ESDT pair matrix
-            self._refresh_rows([loc.minv], [lambda ax, _, v: ulph.mirror_minv(ax, v)])
-        ulph.prepare(n, loc.pos, loc.vel, loc.rho, loc.mass, self.nbr_start, self.nbr_index,
-                     self.h, self.chi_tab, umax if sch.shifting else 0.0, esdt,
-                     loc.cls, loc.dist_free, loc.minv,
-                     loc.minv_full if sch.grad_full else loc.minv, loc.minv_full,
-                     1 if sch.delta_u > 0 else 0, sch.shift_cap, loc.esdt_row, loc.normal,
-                     VICINITY_SHIFTS.index(sch.vicinity_shift), loc.gradrho, loc.du,
-                     loc.gradu)
-        self._refresh_grad_du()
-        drho, acc, dmass = self.ulph_rates(sch.delta, self.mu, sch.shifting)
-        acc += self.gravity
-        return vel + loc.du[:n], acc, drho, dmass
-
-    def ulph_rates(self, delta, mu, shift_terms, delta_u=None):
-        """ULPH continuity and momentum rates (drho/dt [kg/m^3/s] float64[n_own], acceleration
-        without gravity [m/s^2] float64[n_own, 2], and dm/dt [kg/m/s] float64[n_own] with the
-        mass flux, else None) of the current stage, with the density diffusion coefficient,
-        dynamic viscosity and shift terms given; the rest from the scheme (delta_u None = the
-        scheme's). Needs M^-1, <grad rho>, du and, with the velocity diffusion, <grad u>
-        prepared (as _rates_ulph does)."""
-        case, sch, loc = self.case, self.case.scheme, self.loc
-        n = loc.n_own
-        drho = np.empty(n)
-        acc = np.empty((n, 2))
-        flux = self.evolve_mass and shift_terms
-        dmass = np.zeros(n) if self.evolve_mass else _NO_DMASS  # unwritten when off
-        ulph.rates(n, loc.pos, loc.vel, loc.rho, loc.mass, loc.du, loc.gradrho, loc.minv,
-                   loc.mdiag, loc.cls, self.nbr_start, self.nbr_index, self.h, case.c0,
-                   case.rho0, delta, mu, 0 if sch.viscous == "mc" else 1,
-                   1 if sch.name == "ulph-esdt" else 0, 1 if sch.diag_div else 0,
-                   1 if shift_terms else 0, 1 if sch.u_div_du else 0,
-                   SHIFT_FLUXES.index(sch.shift_flux), 1 if sch.phi_sph else 0,
-                   1 if sch.freeze_free else 0,
-                   sch.delta_u if delta_u is None else delta_u,
-                   DELTA_U_SKIPS.index(sch.delta_u_skip), loc.gradu,
-                   1 if flux else 0, loc.rho_src, drho, acc, dmass)
-        return drho, acc, (dmass if self.evolve_mass else None)
-
-    def _rates_deltaplus(self, vel, umax):
-        """delta-plus-SPH: gradients, shifting -> exchange -> rates."""
-        case, sch, loc = self.case, self.case.scheme, self.loc
-        n = loc.n_own
-        rho0, c0 = case.rho0, case.c0
-        deltaplus.prepare(n, loc.pos, loc.rho, loc.mass, self.nbr_start, self.nbr_index,
-                          self.h, case.dx, umax if sch.shifting else 0.0, sch.shift_r,
-                          sch.shift_n, loc.cls, loc.normal, sch.shift_cap, loc.gradrho,
-                          loc.du)
-        self._refresh_grad_du()
-        drho = np.empty(n)
-        acc = np.empty((n, 2))
-        deltaplus.rates(n, loc.pos, loc.vel, loc.rho, loc.mass, loc.du, loc.gradrho,
-                        self.nbr_start, self.nbr_index, self.h, c0, rho0, sch.delta,
-                        self.mu, 1 if sch.shifting else 0, 1 if sch.u_div_du else 0,
-                        drho, acc)
-        acc += self.gravity
-        return vel + loc.du[:n], acc, drho
+        return self.scheme.rates(self.nb, vel)
 
     # ------------------------------------------------------------------ stepping
     def _umax(self):
@@ -422,42 +217,21 @@ class Simulation:
 
     def step(self):
         """Advance one RK4 step of size dt. Collective."""
-        case, sch = self.case, self.case.scheme
         umax, _ = self._umax()
         dt = self.dt
         # a skin that covers this step's motion (the same on every rank: umax is global)
         skin = min(max(SKIN, SKIN_MOTION * umax * dt / (2.0 * self.h)), self.skin_max)
         self.nbr_radius = 2.0 * self.h * (1.0 + skin)
         self._begin_step()
-        umax = sch.shift_ma * case.c0 if sch.shift_ma > 0 else umax
-        p0, v0, r0 = self.pos.copy(), self.vel.copy(), self.rho.copy()
-        m0 = self.mass.copy() if self.evolve_mass else self.mass
-        acc_p, acc_v, acc_r = np.zeros_like(p0), np.zeros_like(v0), np.zeros_like(r0)
-        acc_m = np.zeros_like(m0) if self.evolve_mass else None
-        p, v, r, m = p0, v0, r0, m0
-        for stage, (a_next, w) in enumerate(((0.5, 1.0), (0.5, 2.0), (1.0, 2.0),
-                                             (None, 1.0))):
-            kp, kv, kr, km = self._rates(p, v, r, m, stage, umax)
-            acc_p += w * kp
-            acc_v += w * kv
-            acc_r += w * kr
-            if km is not None:
-                acc_m += w * km
-            if a_next is not None:
-                p, v, r = p0 + a_next * dt * kp, v0 + a_next * dt * kv, r0 + a_next * dt * kr
-                if km is not None:
-                    m = m0 + a_next * dt * km
-        self.pos = p0 + dt / 6.0 * acc_p
-        self.vel = v0 + dt / 6.0 * acc_v
-        self.rho = r0 + dt / 6.0 * acc_r
-        if self.evolve_mass:
-            self.mass = m0 + dt / 6.0 * acc_m
+        self.scheme.begin_step(umax)
+        y0 = (self.pos.copy(), self.vel.copy(), self.rho.copy(), self.mass.copy())
+        self.pos, self.vel, self.rho, self.mass = self.integrator.step(y0, self._rates, dt)
         self.t += dt
         self.step_count += 1
         for axis, w, _ in self.walls:  # before the check: a bounce is not an instability
             self.reflections += reflect_escaped(axis, w, w == self.case.lo[axis], self.pos,
                                                 self.vel)
-        self._check(p0)
+        self._check(y0[0])
 
     def _check(self, p0):
         """Stop collectively with where and when if the state left the valid range."""

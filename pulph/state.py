@@ -4,13 +4,36 @@ Owned rows (0..n_own) are integrated; halo rows are copies of neighbours' owned
 particles (within the halo radius of a slab face, x-shifted across the periodic
 seam); ghost rows are mirror images across walls, derived from any earlier row.
 Halo and ghost rows are read-only for the kernels (gather form).
+
+Which arrays exist beyond the particle state is declared by whoever reads them (the
+scheme, the free-surface detection) as :class:`Field` specs: nothing is allocated for a
+field no loop of the run reads.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
+
+from pulph.physics.groups import Particles
+
+
+@dataclass(frozen=True)
+class Field:
+    """A per-row array: name, trailing shape, dtype and the value rows start with."""
+
+    name: str
+    tail: tuple = ()
+    dtype: type = np.float64
+    fill: float = 0.0
+    doc: str = ""
+
+
+# the state of every row: global id, neighbour sort key (id * 4 + mirror kind), position
+# [m], velocity [m/s], density [kg/m^3] and mass [kg/m]
+STATE = (Field("ids", (), np.int64), Field("key", (), np.int64), Field("pos", (2,)),
+         Field("vel", (2,)), Field("rho", fill=1.0), Field("mass"))
 
 
 @dataclass
@@ -24,47 +47,22 @@ class GhostLayer:
     first: int  # first ghost row
 
 
-@dataclass
 class Local:
-    """Structure of arrays over all local rows (n = n_own + n_halo + n_ghost)."""
+    """Structure of arrays over all local rows (n = n_own + n_halo + n_ghost): the STATE
+    fields and the declared extra ``fields``, each an attribute of its name."""
 
-    n_own: int
-    n_halo: int
-    n_ghost: int
-    ids: np.ndarray  # int64[n]
-    key: np.ndarray  # int64[n], id * 4 + mirror kind: sort key for neighbour lists
-    pos: np.ndarray  # float64[n, 2] [m]
-    vel: np.ndarray  # float64[n, 2] [m/s]
-    rho: np.ndarray  # float64[n] [kg/m^3]
-    mass: np.ndarray  # float64[n] [kg]
-    du: np.ndarray  # float64[n, 2] shifting velocity [m/s]
-    gradrho: np.ndarray  # float64[n, 2] [kg/m^4]
-    normal: np.ndarray  # float64[n, 2]
-    lam: np.ndarray  # float64[n]
-    is_free: np.ndarray  # int8[n]
-    cls: np.ndarray  # int8[n]
-    dist_free: np.ndarray  # float64[n] [m]
-    minv: np.ndarray  # float64[n, 3] ULPH inverse moment matrix (xx, xy, yy) [1/m^2]
-    minv_full: np.ndarray  # float64[n, 3] full M^-1 (no M' substitution) [1/m^2]
-    mdiag: np.ndarray  # float64[n] mean diagonal of M [m^2]
-    gradu: np.ndarray  # float64[n, 4] ULPH velocity gradient (du/dx, du/dy, dv/dx, dv/dy) [1/s]
-    esdt_row: np.ndarray  # int8[n] 1 where the ESDT (inner) branch of Eq. 6 applies
-    # float64[n] [kg/m^3] density of the particle a row stands for: rho on owned and halo
-    # rows, the source's rho (without the hydrostatic correction) on ghosts; read by the
-    # mass flux, whose pair through a mirror wall is then exactly antisymmetric
-    rho_src: np.ndarray
-    layers: list[GhostLayer] = field(default_factory=list)
+    def __init__(self, n_own: int, n_halo: int, n_ghost: int, fields=()):
+        self.n_own, self.n_halo, self.n_ghost = n_own, n_halo, n_ghost
+        self.layers: list[GhostLayer] = []
+        n = self.n
+        for f in (*STATE, *fields):
+            setattr(self, f.name, np.full((n, *f.tail), f.fill, dtype=f.dtype))
 
     @property
     def n(self) -> int:
         return self.n_own + self.n_halo + self.n_ghost
 
-    @classmethod
-    def allocate(cls, n_own, n_halo, n_ghost):
-        n = n_own + n_halo + n_ghost
-        z2 = lambda: np.zeros((n, 2))  # noqa: E731
-        return cls(n_own, n_halo, n_ghost, np.zeros(n, np.int64), np.zeros(n, np.int64),
-                   z2(), z2(), np.ones(n), np.zeros(n), z2(), z2(), z2(), np.zeros(n),
-                   np.zeros(n, np.int8), np.zeros(n, np.int8), np.full(n, np.inf),
-                   np.zeros((n, 3)), np.zeros((n, 3)), np.ones(n), np.zeros((n, 4)),
-                   np.zeros(n, np.int8), np.ones(n))
+    def particles(self) -> Particles:
+        return Particles(self.pos, self.vel, self.rho, self.mass)
+
+

@@ -1,6 +1,6 @@
 """Free-surface detection (Marrone et al. 2010) and particle classes (Wang et al. 2019).
 
-Reference numerics.md §4.1 (two-step test) and §2.5/§4.2 (classes):
+docs/method.md §4.1 (two-step test) and §4.2 (classes):
 
 * screening: lambda_i = lambda_min(B_i), B_i = sum_j r_ji (x) grad_i W_ij V_j;
   lambda <= 0.2 is free surface, lambda > 0.75 is interior, in between the
@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from pulph.jit import kernel, loop, prange
-from pulph.physics.kernel import f_c2, w_c2
+from pulph.physics.kernel import f_c2
 
 INNER = 0
 VICINITY = 1
@@ -38,21 +38,21 @@ def sym2_min_eig(axx, axy, ayy):
 
 
 @loop
-def detect_free_surface(n_own, pos, rho, mass, start, index, h, lam, normal, is_free):
-    """Marrone's two-step test for the owned rows.
+def detect_free_surface(pairs, st, lam, normal, is_free):
+    """Marrone's two-step test for the owned rows (docs/method.md §4.1).
 
     Parameters
     ----------
-    pos : float64[n, 2] [m]; rho : float64[n] [kg/m^3]; mass : float64[n] [kg]
-    start, index : CSR neighbour lists of the owned rows.
-    h : smoothing length [m].
+    pairs : groups.Pairs; st : groups.Particles (pos, rho, mass read).
     lam : float64[n] out, lambda_min(B_i) (about 1 inside the fluid) [-].
     normal : float64[n, 2] out, unit outward normal estimate (0 when undefined).
     is_free : int8[n] out, 1 for free-surface particles.
     """
+    start, index, h = pairs.start, pairs.index, pairs.h
+    pos, rho, mass = st.pos, st.rho, st.mass
     rad2 = 2.0 * h
     scan2 = 2.0 * h * h  # (sqrt(2) h)^2
-    for i in prange(n_own):
+    for i in prange(pairs.n_own):
         bxx = 0.0
         bxy = 0.0
         byy = 0.0
@@ -114,26 +114,21 @@ def detect_free_surface(n_own, pos, rho, mass, start, index, h, lam, normal, is_
 
 
 @loop
-def classify(n_own, pos, start, index, is_free, h, surface_normal, cls, dist_free, normal):
-    """Classes INNER / VICINITY / FREE and l_i for the owned rows.
+def classify(pairs, pos, is_free, cls, dist_free):
+    """Classes INNER / VICINITY / FREE and l_i for the owned rows (docs/method.md §4.2).
 
-    ``is_free`` must be valid on every row (owned, halo and ghost).
+    pairs : groups.Pairs; pos : float64[n, 2] [m]; ``is_free`` int8[n] must be valid on
+    every row (owned, halo and ghost).
     cls : int8[n] out; dist_free : float64[n] out, l_i [m] (inf if no FREE within 2h).
-    surface_normal : 1 to overwrite ``normal`` (float64[n, 2]) of VICINITY rows with
-    n_i = sum_{j in F} W_ij (r_j - r_i), normalised. On a flat surface the tangential parts
-    cancel pairwise, so it is the surface normal even two rows down, where the colour
-    gradient -L sum grad W V of detect_free_surface is nearly zero and its direction noise.
-    Other rows of ``normal`` are left as they are.
     """
+    start, index, h = pairs.start, pairs.index, pairs.h
     rad2 = 2.0 * h
-    for i in prange(n_own):
+    for i in prange(pairs.n_own):
         if is_free[i]:
             cls[i] = FREE
             dist_free[i] = 0.0
             continue
         best = np.inf
-        sx = 0.0
-        sy = 0.0
         for k in range(start[i], start[i + 1]):
             j = index[k]
             if is_free[j]:
@@ -142,13 +137,5 @@ def classify(n_own, pos, start, index, is_free, h, surface_normal, cls, dist_fre
                 r = math.sqrt(dx * dx + dy * dy)
                 if r < rad2:
                     best = min(best, r)
-                    if surface_normal:
-                        w = w_c2(r, h)
-                        sx += w * dx
-                        sy += w * dy
         dist_free[i] = best
         cls[i] = VICINITY if best < np.inf else INNER
-        nn = math.sqrt(sx * sx + sy * sy)
-        if surface_normal and nn > 0.0:
-            normal[i, 0] = sx / nn
-            normal[i, 1] = sy / nn

@@ -1,6 +1,6 @@
 """Mirror (ghost) walls: free-slip or no-slip, with hydrostatic ghost pressure.
 
-Reference numerics.md §6. A ghost of particle i across the wall x_a = w sits at the
+docs/method.md §6. A ghost of particle i across the wall x_a = w sits at the
 mirrored position; its state is a function of i's state only, so ghosts are
 rebuilt locally from owned and halo rows at every stage (no exchange needed):
 
@@ -94,3 +94,29 @@ def reflect_escaped(axis, wall, inside_above, pos, vel) -> int:
         pos[out, axis] = 2.0 * wall - pos[out, axis]
         vel[out, axis] = -vel[out, axis]
     return len(out)
+
+
+def mirror_matrix(axis, m):
+    """Ghost symmetric matrix S M S for rows (xx, xy, yy): the off-diagonal changes sign."""
+    out = m.copy()
+    out[:, 1] = -m[:, 1]
+    return out
+
+
+# how a field's ghost rows follow from their source rows (docs/method.md §6)
+GHOST_RULES = ("copy", "vector", "density_gradient", "velocity_gradient", "matrix")
+
+
+def mirror_rows(rule, axis, no_slip, values, gravity, rho0, c0):
+    """Ghost values of a field for source rows ``values``, by the field's ghost rule."""
+    if rule == "copy":
+        return values
+    if rule == "vector":
+        return mirror_vector(axis, values)
+    if rule == "density_gradient":
+        return mirror_density_gradient(axis, gravity, rho0, c0, values)
+    if rule == "velocity_gradient":
+        return mirror_velocity_gradient(axis, no_slip, values)
+    if rule == "matrix":
+        return mirror_matrix(axis, values)
+    raise ValueError(f"unknown ghost rule {rule!r}; valid: " + ", ".join(GHOST_RULES))

@@ -63,11 +63,12 @@ def test_halo_and_ghost_neighbours_match_brute_force():
     sim = Simulation(case, world, None)
     sim._begin_step()
     allp = sim.gather()
-    loc = sim.loc
+    loc = sim.nb.loc
     bad = 0
     L = 2.0
     for i in range(loc.n_own):
-        got = {int(loc.key[j]) for j in sim.nbr_index[sim.nbr_start[i]:sim.nbr_start[i + 1]]}
+        got = {int(loc.key[j]) for j in sim.nb.pairs.index[sim.nb.pairs.start[i]:
+                                                               sim.nb.pairs.start[i + 1]]}
         want = set()
         for shift in (-L, 0.0, L):
             for mirror in (0, 2):

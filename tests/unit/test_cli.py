@@ -31,8 +31,13 @@ def run(args, ranks=None, timeout=30):
          "3 ranks is too many for this domain"),
         (["standing_wave", "--bogus"], None, "unrecognized arguments: --bogus"),
         (["standing_wave", "--scheme", "m_prim=0"], None,
-         "unknown parameter 'm_prim'; valid: name,"),
-        (["standing_wave", "--scheme", "vicinity_shift=up"], 2, "choose one of chi, tangent"),
+         "unknown scheme option 'm_prim'; valid for delta-plus-sph: cfl, delta,"),
+        (["standing_wave", "--scheme", "m_iso=0.2"], None,
+         "option m_iso is not one of scheme delta-plus-sph"),
+        (["standing_wave", "--set", "scheme=ulph-esdt", "--scheme", "vicinity_shift=up"], 2,
+         "choose one of chi, none"),
+        (["standing_wave", "--set", "scheme=sph"], None,
+         "unknown scheme 'sph'; valid: delta-plus-sph, ulph-esdt, ulph"),
         (["standing_wave", "--scheme", "cfl=0"], None, "cfl=0.0 is out of range"),
         (["--resume", "/nonexistent/run"], 2, "run folder /nonexistent/run does not exist"),
         (["standing_wave", "--resume", "runs/x"], None, "drop CASE"),
@@ -53,7 +58,7 @@ def test_list_and_dry_run():
     res = run(["standing_wave", "--set", "dx=0.05", "--dry-run"])
     assert res.returncode == 0, res.stderr
     assert "rank 0: x in [0.0000, 2.0000)" in res.stdout
-    assert "exchange grad rho, du" in res.stdout
+    assert "exchange gradrho, du -> loop rates" in res.stdout
 
 
 def test_an_exception_on_one_rank_ends_every_rank():

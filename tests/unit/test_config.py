@@ -28,7 +28,7 @@ def test_defaults_resolve_and_inf_means_inviscid():
         (["dx=0"], "dx=0.0 is out of range"),
         (["dx=-1"], "out of range"),
         (["dx=abc"], "not a valid float"),
-        (["scheme=foo"], "choose one of delta-plus-sph"),
+        (["scheme=foo"], "unknown scheme 'foo'; valid: delta-plus-sph"),
         (["samples=2.5"], "not a valid int"),
         (["dx"], "KEY=VALUE"),
         (["periods=inf"], "must be finite"),
@@ -54,10 +54,10 @@ def test_scheme_overrides_replace_only_the_given_fields():
     sets = ["scheme=ulph-esdt", "h_dx=1.35"]
     base = build_case("standing_wave", sets).scheme
     s = build_case("standing_wave", sets,
-                   ["m_prime=on", "shift_n=2", "vicinity_shift=tangent"]).scheme
+                   ["m_prime=on", "shift_n=2", "vicinity_shift=chi"]).scheme
     assert (s.name, s.h_dx, s.m_prime, s.shift_n, s.vicinity_shift) == (
-        "ulph-esdt", 1.35, True, 2.0, "tangent")
-    changed = {f.name for f in dataclasses.fields(s)
+        "ulph-esdt", 1.35, True, 2.0, "chi")
+    changed = {f.name for f in dataclasses.fields(s.options)
                if getattr(s, f.name) != getattr(base, f.name)}
     assert changed == {"m_prime", "shift_n", "vicinity_shift"}  # the rest is untouched
     # an override wins over what the case set from its own parameter

@@ -44,7 +44,7 @@ def test_serial_lists_include_periodic_images_and_mirror_ghosts():
     case = build_case("standing_wave", ["dx=0.05", "length=1.0"])
     sim = Simulation(case, MPI.COMM_SELF, None)
     sim._begin_step()
-    loc = sim.loc
+    loc = sim.nb.loc
     n = loc.n_own
     order = np.argsort(loc.ids[:n])
     ids = loc.ids[:n][order]
@@ -52,7 +52,7 @@ def test_serial_lists_include_periodic_images_and_mirror_ghosts():
     idx_of = {int(v): k for k, v in enumerate(ids)}
     for i in range(n):
         got = {int(loc.ids[j]) * 0 + int(loc.key[j]) for j in
-               sim.nbr_index[sim.nbr_start[i]:sim.nbr_start[i + 1]]}
+               sim.nb.pairs.index[sim.nb.pairs.start[i]:sim.nb.pairs.start[i + 1]]}
         # map lattice ids to reference row numbers in the key
         got = {idx_of[k // 4] * 4 + (k % 4) for k in got}
         assert got == ref[idx_of[int(loc.ids[i])]]

@@ -1,11 +1,19 @@
-"""delta-plus-SPH operators on lattices (numerics.md §1, §3, §4.1)."""
+"""delta-plus-SPH operators and the free-surface detection on lattices (docs/method.md
+§1, §3, §4)."""
 
 import numpy as np
 import pytest
 
 from pulph.neighbours.cells import neighbour_lists
-from pulph.physics import deltaplus, freesurface
-from tests.support import half_space_lattice, lattice
+from pulph.physics import freesurface
+from tests.support import (
+    deltaplus_prepare,
+    deltaplus_rates,
+    half_space_lattice,
+    lattice,
+    pairs_of,
+    particles_of,
+)
 
 
 def _fields(pos, rho=1000.0):
@@ -22,7 +30,8 @@ def _detect(pos, h, n_own=None):
     lam = np.zeros(len(pos))
     normal = np.zeros((len(pos), 2))
     free = np.zeros(len(pos), np.int8)
-    freesurface.detect_free_surface(n_own, pos, rho, mass, start, index, h, lam, normal, free)
+    freesurface.detect_free_surface(pairs_of(n_own, start, index, h),
+                                    particles_of(pos, None, rho, mass), lam, normal, free)
     return lam, normal, free, start, index
 
 
@@ -50,29 +59,13 @@ def test_flat_surface_classes(h):
     assert np.all(free[inner & (pos[:, 1] < 0)] == 0)
     cls = np.zeros(len(pos), np.int8)
     dist = np.zeros(len(pos))
-    freesurface.classify(len(pos), pos, start, index, free, h, 0, cls, dist, normal)
+    freesurface.classify(pairs_of(len(pos), start, index, h), pos, free, cls, dist)
     depth = -pos[:, 1]
     assert np.all(cls[inner & (depth == 0)] == freesurface.FREE)
     assert np.all(cls[inner & (depth > 0) & (depth < 2 * h)] == freesurface.VICINITY)
     assert np.all(cls[inner & (depth >= 2 * h)] == freesurface.INNER)
     assert np.allclose(dist[inner & (depth > 0) & (depth < 2 * h)],
                        depth[inner & (depth > 0) & (depth < 2 * h)])
-
-
-@pytest.mark.parametrize("h", [1.35, 2.0])
-def test_vicinity_normals_from_the_surface_are_exact_on_a_flat_lattice(h):
-    """classify's surface normal gives (0, 1) on every vicinity row of a flat surface, even
-    where the colour-gradient normal was wrong (it is overwritten there)."""
-    pos = half_space_lattice(h, rows=14, cols=15)
-    lam, normal, free, start, index = _detect(pos, h)
-    cls = np.zeros(len(pos), np.int8)
-    dist = np.zeros(len(pos))
-    freesurface.classify(len(pos), pos, start, index, free, h, 0, cls, dist, normal)
-    vic = (cls == freesurface.VICINITY) & (np.abs(pos[:, 0]) <= 3) & (pos[:, 1] > -5)  # top
-    assert vic.sum() == 7 * (int(np.ceil(2 * h)) - 1)  # the rows at depth 1 .. < 2h
-    normal[vic] = [1.0, 0.0]  # a wrong direction to be replaced
-    freesurface.classify(len(pos), pos, start, index, free, h, 1, cls, dist, normal)
-    assert np.allclose(normal[vic], [0.0, 1.0], atol=1e-12)
 
 
 def test_disc_boundary_is_free_surface():
@@ -95,8 +88,8 @@ def _prepare(pos, rho, h, n_own):
     n = len(pos)
     cls = np.zeros(n, np.int8)
     grad, du = np.zeros((n, 2)), np.zeros((n, 2))
-    deltaplus.prepare(n_own, pos, rho, mass, start, index, h, 1.0, 0.5, 0.2, 4.0, cls,
-                      np.zeros((n, 2)), 0.0, grad, du)
+    deltaplus_prepare(n_own, pos, rho, mass, start, index, h, cls=cls, normal=np.zeros((n, 2)),
+                      gradrho=grad, du=du, umax=0.5)
     return grad, du, mass, start, index
 
 
@@ -147,17 +140,16 @@ def test_pair_forces_conserve_momentum_to_round_off():
     arho, avel = rho[srcs], vel[srcs]
     mass = np.full(len(allpos), 1000.0)
     du, grad = np.zeros((len(allpos), 2)), np.zeros((len(allpos), 2))
-    drho, acc = np.zeros(n), np.zeros((n, 2))
-    deltaplus.rates(n, allpos, avel, arho, mass, du, grad, start, index, h, 20.0, 1000.0, 0.1,
-                    1.0e-1, 1, 1, drho, acc)
+    drho, acc = deltaplus_rates(n, allpos, avel, arho, mass, start, index, h, du=du,
+                                gradrho=grad, delta=0.1, mu=1.0e-1, shifting=True)
     momentum_rate = (mass[:n, None] * acc).sum(axis=0)
     scale = (mass[:n, None] * np.abs(acc)).sum()
     assert np.abs(momentum_rate).max() < 1e-12 * scale
     # with u = 0 the continuity rate is the density diffusion alone, whose pair term
     # V_i V_j psi_ij F_ij is antisymmetric: sum_i V_i Phi_i = 0
     grad = rng.normal(size=(n, 2))[srcs]
-    deltaplus.rates(n, allpos, 0 * avel, arho, mass, du, grad, start, index, h, 20.0, 1000.0,
-                    0.1, 0.0, 1, 1, drho, acc)
+    drho, acc = deltaplus_rates(n, allpos, 0 * avel, arho, mass, start, index, h, du=du,
+                                gradrho=grad, delta=0.1, shifting=True)
     vol = mass[:n] / rho
     assert abs((vol * drho).sum()) < 1e-12 * (vol * np.abs(drho)).sum()
 
@@ -167,7 +159,7 @@ def test_pair_forces_conserve_momentum_to_round_off():
     (2.0, "shear", 1.918), (2.0, "solenoidal", 2.239),
 ])
 def test_viscous_term_on_a_lattice_matches_reference_table(h, field, expected):
-    """Monaghan-Cleary, K = 8, SPH gradient: numerics.md §2.6 table (target 2 for both)."""
+    """Monaghan-Cleary, K = 8, SPH gradient: docs/method.md §2.6 table (target 2 for both)."""
     pos = lattice(15)
     n = len(pos)
     c = n // 2
@@ -177,10 +169,9 @@ def test_viscous_term_on_a_lattice_matches_reference_table(h, field, expected):
     rho = np.full(n, 1000.0)
     mass = rho.copy()  # V = 1
     start, index = neighbour_lists(n, pos, 2 * h, np.arange(n, dtype=np.int64))
-    drho, acc = np.zeros(n), np.zeros((n, 2))
     zeros = np.zeros((n, 2))
     # mu / rho = 1, c0 = 0 (no pressure), no diffusion, no shifting
-    deltaplus.rates(n, pos, vel, rho, mass, zeros, zeros, start, index, h, 0.0, 1000.0, 0.0,
-                    1000.0, 0, 0, drho, acc)
+    drho, acc = deltaplus_rates(n, pos, vel, rho, mass, start, index, h, du=zeros,
+                                gradrho=zeros, c0=0.0, mu=1000.0, u_div_du=False)
     assert acc[c, 0] == pytest.approx(expected, abs=5e-4)
     assert abs(acc[c, 1]) < 1e-12

@@ -1,4 +1,4 @@
-"""ULPH operators (seed Eqs. 2-5, 9; numerics.md §2) on perturbed lattices with
+"""ULPH operators (the paper's Eqs. 2-5, 9; docs/method.md §2) on perturbed lattices with
 periodic images and mirror ghosts, built by the real step machinery on one rank."""
 
 import numpy as np
@@ -10,10 +10,7 @@ from pulph.neighbours.cells import neighbour_lists
 from pulph.physics import freesurface, ulph
 from pulph.physics.freesurface import INNER
 from pulph.simulation import Simulation
-from tests.support import lattice
-
-ZG = np.zeros((1, 4))  # <grad u>, unread when the velocity diffusion is off
-DM = np.zeros(1)  # dm/dt, unwritten when the mass flux is off
+from tests.support import lattice, ulph_moments, ulph_prepare, ulph_rates
 
 
 def _prepared(scheme="ulph-esdt", seed=0, amp=0.2, field=None):
@@ -22,25 +19,25 @@ def _prepared(scheme="ulph-esdt", seed=0, amp=0.2, field=None):
     rng = np.random.default_rng(seed)
     sim.pos += rng.uniform(-amp, amp, sim.pos.shape) * case.dx
     sim._begin_step()
-    sim._refresh_state(sim.pos, sim.vel, sim.rho)
+    sim.nb.refresh_state(sim.pos, sim.vel, sim.rho)
     sim._classify()
-    loc = sim.loc
+    loc = sim.nb.loc
     if field is not None:  # a density field at every local row (images and ghosts too)
         loc.rho[:] = field(loc.pos)
-    ulph.moments(loc.n_own, loc.pos, loc.rho, loc.mass, sim.nbr_start, sim.nbr_index, sim.h,
-                 loc.cls, 5 / 18 * sim.h**2, 1, 0.0, loc.minv, loc.minv_full, loc.mdiag)
-    sim._refresh_rows([loc.minv], [lambda ax, _, v: ulph.mirror_minv(ax, v)])
+    p = sim.nb.pairs
+    ulph_moments(loc.n_own, loc.pos, loc.rho, loc.mass, p.start, p.index, sim.h, loc.cls,
+                 minv=loc.minv, full=loc.minv_full, mdiag=loc.mdiag, m_ref=5 / 18 * sim.h**2)
+    sim.nb.refresh([("minv", "matrix")])
     return sim
 
 
 def test_gradient_of_a_linear_field_is_exact_across_seam_and_wall():
     sim = _prepared(field=lambda p: 1000.0 + 3.0 * p[:, 0] - 5.0 * p[:, 1])
-    loc = sim.loc
+    loc = sim.nb.loc
     n = loc.n_own
-    ulph.prepare(n, loc.pos, loc.vel, loc.rho, loc.mass, sim.nbr_start, sim.nbr_index, sim.h,
-                 sim.chi_tab, 0.0, 1, loc.cls, loc.dist_free, loc.minv, loc.minv,
-                 loc.minv_full, 0, 0.0, loc.esdt_row, loc.normal, 0, loc.gradrho, loc.du,
-                 loc.gradu)
+    ulph_prepare(n, loc.pos, loc.vel, loc.rho, loc.mass, sim.nb.pairs.start, sim.nb.pairs.index,
+                 sim.h, minv=loc.minv, full=loc.minv_full, cls=loc.cls, gradrho=loc.gradrho,
+                 du=loc.du, gradu=loc.gradu, dist_free=loc.dist_free, esdt_row=loc.esdt_row)
     inner = loc.cls[:n] == INNER
     x, y = loc.pos[:n, 0], loc.pos[:n, 1]
     near_seam = inner & ((x < 2 * sim.h) | (x > 2.0 - 2 * sim.h))
@@ -52,10 +49,11 @@ def test_gradient_of_a_linear_field_is_exact_across_seam_and_wall():
 
 def test_moment_identity_sum_w_minv_r_outer_r_v_is_identity():
     sim = _prepared(seed=1)
-    loc = sim.loc
+    loc = sim.nb.loc
     worst = 0.0
+    start, index = sim.nb.pairs.start, sim.nb.pairs.index
     for i in np.flatnonzero(loc.cls[:loc.n_own] == INNER):
-        nb = sim.nbr_index[sim.nbr_start[i]:sim.nbr_start[i + 1]]
+        nb = index[start[i]:start[i + 1]]
         d = loc.pos[nb] - loc.pos[i]
         r = np.hypot(*d.T)
         keep = r < 2 * sim.h
@@ -71,7 +69,7 @@ def test_moment_identity_sum_w_minv_r_outer_r_v_is_identity():
 
 def test_ghost_matrices_are_s_m_s_of_their_sources():
     sim = _prepared(seed=2)
-    loc = sim.loc
+    loc = sim.nb.loc
     for g in loc.layers:
         rows = slice(g.first, g.first + len(g.src))
         src = loc.minv[g.src]
@@ -129,20 +127,18 @@ def test_pressure_and_viscous_pair_forces_conserve_momentum(esdt):
     cls = np.zeros(len(allpos), np.int8)
     minv, mdiag = np.zeros((len(allpos), 3)), np.zeros(len(allpos))
     full = np.zeros_like(minv)
-    ulph.moments(n, allpos, rho, mass, start, index, h, cls, 0.5, 1, 0.0, minv, full, mdiag)
+    ulph_moments(n, allpos, rho, mass, start, index, h, cls, minv=minv, full=full, mdiag=mdiag)
     minv[n:] = minv[src[n:]]
     du, grad = np.zeros((len(allpos), 2)), rng.normal(size=(n, 2))[src]
-    drho, acc = np.zeros(n), np.zeros((n, 2))
-    ulph.rates(n, allpos, vel, rho, mass, du, grad, minv, mdiag, cls, start, index, h, 20.0,
-               1000.0, 0.1, 0.1 if esdt else 0.0, 0, esdt, 1, 1, 1, 1, 0, 0, 0.0, 0, ZG, 0,
-               rho, drho, acc, DM)
+    kw = dict(minv=minv, mdiag=mdiag, cls=cls, du=du, gradrho=grad, delta=0.1, esdt=esdt,
+              diag_div=True, shifting=True, sum_form=True)
+    drho, acc, _ = ulph_rates(n, allpos, vel, rho, mass, start, index, h,
+                              mu=0.1 if esdt else 0.0, **kw)
     vol = mass[:n] / rho[:n]
     momentum_rate = (mass[:n, None] * acc).sum(axis=0)
     assert np.abs(momentum_rate).max() < 1e-12 * (mass[:n, None] * np.abs(acc)).sum()
     if esdt:  # ESDT makes the diffusion pair term antisymmetric too: sum V_i Phi_i = 0
-        ulph.rates(n, allpos, 0 * vel, rho, mass, du, grad, minv, mdiag, cls, start, index, h,
-                   20.0, 1000.0, 0.1, 0.0, 0, esdt, 1, 1, 1, 1, 0, 0, 0.0, 0, ZG, 0, rho, drho,
-                   acc, DM)
+        drho, acc, _ = ulph_rates(n, allpos, 0 * vel, rho, mass, start, index, h, **kw)
         assert abs((vol * drho).sum()) < 1e-12 * (vol * np.abs(drho)).sum()
 
 
@@ -158,17 +154,16 @@ def test_pressure_work_equals_compression_energy_with_the_same_matrix(esdt, m_is
     mass = np.full(len(allpos), 1000.0)
     cls = (rng.uniform(size=n) < 0.3).astype(np.int8)[src]  # some rows take M' (Eq. 5)
     minv, full, mdiag = np.zeros((len(allpos), 3)), np.zeros((len(allpos), 3)), np.ones(n)
-    ulph.moments(n, allpos, rho, mass, start, index, h, cls, 0.5, 1, m_iso, minv, full, mdiag)
+    ulph_moments(n, allpos, rho, mass, start, index, h, cls, minv=minv, full=full, mdiag=mdiag,
+                 m_iso=m_iso)
     minv[n:] = minv[src[n:]]
-    du, grad = np.zeros((len(allpos), 2)), np.zeros((len(allpos), 2))
     c0, rho0 = 20.0, 1000.0
     p = c0**2 * (rho[:n] - rho0)
 
     def residual(diag_div):
-        drho, acc = np.zeros(n), np.zeros((n, 2))
-        ulph.rates(n, allpos, vel, rho, mass, du, grad, minv, mdiag, cls, start, index, h,
-                   c0, rho0, 0.0, 0.0, 0, esdt, diag_div, 0, 0, 0, 0, 0, 0.0, 0, ZG, 0, rho, drho,
-                   acc, DM)
+        drho, acc, _ = ulph_rates(n, allpos, vel, rho, mass, start, index, h, minv=minv,
+                                  mdiag=mdiag, cls=cls, c0=c0, rho0=rho0, esdt=esdt,
+                                  diag_div=diag_div, u_div_du=False)
         work = mass[:n] * np.einsum("ij,ij->i", vel[:n], acc)  # dEk/dt per particle
         comp = mass[:n] * p / rho[:n] ** 2 * drho  # dEc/dt per particle
         return abs(work.sum() + comp.sum()) / np.abs(work).sum()
@@ -195,8 +190,8 @@ def test_isotropic_blend_scales_only_the_anisotropic_part_of_m_inverse():
         for t in (0.0, 0.4):
             minv, full, mdiag = (np.zeros((len(allpos), 3)), np.zeros((len(allpos), 3)),
                                  np.zeros(len(allpos)))
-            ulph.moments(n, allpos, rho, mass, start, index, h, cls, 0.5, 0, t, minv, full,
-                         mdiag)
+            ulph_moments(n, allpos, rho, mass, start, index, h, cls, minv=minv, full=full,
+                         mdiag=mdiag, m_prime=False, m_iso=t)
             out[t] = minv[:n].copy(), full[:n].copy(), mdiag[:n].copy()
         (a0, f0, m0), (a1, f1, _) = out[0.0], out[0.4]
         np.testing.assert_array_equal(f0, f1)
@@ -241,24 +236,22 @@ def test_difference_form_shift_fluxes_vanish_for_a_uniform_state():
     vel = np.tile([0.3, -0.2], (m, 1))
     cls = np.zeros(m, np.int8)
     minv, full, mdiag = np.zeros((m, 3)), np.zeros((m, 3)), np.ones(n)
-    ulph.moments(n, allpos, rho, mass, start, index, h, cls, 0.5, 1, 0.0, minv, full, mdiag)
+    ulph_moments(n, allpos, rho, mass, start, index, h, cls, minv=minv, full=full, mdiag=mdiag)
     minv[n:] = minv[src[n:]]
     du = rng.normal(scale=0.01, size=(n, 2))[src]
-    grad = np.zeros((m, 2))
 
-    def shift_rates(form):
+    def shift_rates(sum_form):
         out = []
-        for shift_terms in (0, 1):
-            drho, acc = np.zeros(n), np.zeros((n, 2))
-            ulph.rates(n, allpos, vel, rho, mass, du, grad, minv, mdiag, cls, start, index,
-                       h, 20.0, 1000.0, 0.0, 0.0, 0, 0, 0, shift_terms, 1, form, 0, 0, 0.0, 0,
-                       ZG, 0, rho, drho, acc, DM)
+        for shifting in (False, True):
+            drho, acc, _ = ulph_rates(n, allpos, vel, rho, mass, start, index, h, minv=minv,
+                                      mdiag=mdiag, cls=cls, du=du, esdt=False,
+                                      shifting=shifting, sum_form=sum_form)
             out.append((drho, acc))
         return out[1][0] - out[0][0], out[1][1] - out[0][1]
 
-    drho, acc = shift_rates(2)
+    drho, acc = shift_rates(False)
     assert np.abs(drho).max() < 1e-10 and np.abs(acc).max() < 1e-12  # 7e-15, 3e-18 here
-    drho_sum, _ = shift_rates(0)
+    drho_sum, _ = shift_rates(True)
     assert np.abs(drho_sum).max() > 1.0  # kg/m^3/s: 8.6 here, from 2 rho du_i . sum W M^-1 r V
 
 
@@ -272,24 +265,22 @@ def test_velocity_diffusion_ignores_linear_fields_and_damps_noise(esdt):
     rho, mass = np.full(m, 1000.0), np.full(m, 1000.0)
     cls = np.zeros(m, np.int8)
     minv, full, mdiag = np.zeros((m, 3)), np.zeros((m, 3)), np.ones(n)
-    ulph.moments(n, allpos[:m], rho, mass, start, index, h, cls, 0.5, 1, 0.0, minv, full, mdiag)
+    ulph_moments(n, allpos[:m], rho, mass, start, index, h, cls, minv=minv, full=full,
+                 mdiag=mdiag)
     minv[n:], full[n:] = minv[src[n:]], full[src[n:]]
-    du, grad = np.zeros((m, 2)), np.zeros((m, 2))
 
     def diffusion(vel):
         gradu = np.zeros((m, 4))
         # <grad u> from the prepare pass (no shifting: umax = 0)
-        ulph.prepare(n, allpos, vel, rho, mass, start, index, h, ulph.chi_table(h, 1.0, 0.2,
-                     0.4), 0.0, esdt, cls, np.full(m, np.inf), minv, full, full, 1, 0.0,
-                     np.ones(m, np.int8), np.zeros((m, 2)), 0, np.zeros((m, 2)),
-                     np.zeros((m, 2)), gradu)
+        ulph_prepare(n, allpos, vel, rho, mass, start, index, h, minv=minv, full=full, cls=cls,
+                     gradrho=np.zeros((m, 2)), du=np.zeros((m, 2)), gradu=gradu, esdt=esdt,
+                     want_gradrho=False, want_gradu=True)
         gradu[n:] = gradu[src[n:]]  # periodic images, as the halo exchange does
         out = []
         for delta_u in (0.0, 0.1):
-            drho, acc = np.zeros(n), np.zeros((n, 2))
-            ulph.rates(n, allpos, vel, rho, mass, du, grad, minv, mdiag, cls, start, index, h,
-                       20.0, 1000.0, 0.0, 0.0, 0, esdt, 0, 0, 0, 0, 0, 0, delta_u, 0, gradu, 0,
-                       rho, drho, acc, DM)
+            _, acc, _ = ulph_rates(n, allpos, vel, rho, mass, start, index, h, minv=minv,
+                                   mdiag=mdiag, cls=cls, gradu=gradu, esdt=esdt,
+                                   delta_u=delta_u, u_div_du=False)
             out.append(acc)
         return out[1] - out[0]
 
@@ -309,36 +300,35 @@ def test_velocity_diffusion_ignores_linear_fields_and_damps_noise(esdt):
 
 
 def test_velocity_diffusion_skip_leaves_out_free_surface_pairs_symmetrically():
-    """delta_u_skip = free (du_skip 1): a row marked free surface gets no velocity
-    diffusion, a row with no free-surface neighbour gets exactly what it got before, and
-    the pair force stays antisymmetric (momentum conserved to round-off)."""
+    """The velocity diffusion leaves out the pairs with a free-surface particle: a row
+    marked free surface gets none, a row with no free-surface neighbour gets exactly what it
+    gets with no surface at all, and the pair force stays antisymmetric (momentum conserved
+    to round-off)."""
     rng, n, h, allpos, src, start, index = _periodic_box(11)
     m = len(allpos)
     rho, mass = np.full(m, 1000.0), np.full(m, 1000.0)
     inner = np.zeros(m, np.int8)
     minv, full, mdiag = np.zeros((m, 3)), np.zeros((m, 3)), np.ones(n)
-    ulph.moments(n, allpos[:m], rho, mass, start, index, h, inner, 0.5, 1, 0.0, minv, full,
-                 mdiag)
+    ulph_moments(n, allpos[:m], rho, mass, start, index, h, inner, minv=minv, full=full,
+                 mdiag=mdiag)
     minv[n:], full[n:] = minv[src[n:]], full[src[n:]]
     vel = rng.normal(size=(n, 2))[src]
     gradu = np.zeros((m, 4))
-    ulph.prepare(n, allpos, vel, rho, mass, start, index, h, ulph.chi_table(h, 1.0, 0.2, 0.4),
-                 0.0, 1, inner, np.full(m, np.inf), minv, full, full, 1, 0.0,
-                 np.ones(m, np.int8), np.zeros((m, 2)), 0, np.zeros((m, 2)), np.zeros((m, 2)),
-                 gradu)
+    ulph_prepare(n, allpos, vel, rho, mass, start, index, h, minv=minv, full=full, cls=inner,
+                 gradrho=np.zeros((m, 2)), du=np.zeros((m, 2)), gradu=gradu,
+                 want_gradrho=False, want_gradu=True)
     gradu[n:] = gradu[src[n:]]
     band = (allpos[:n, 1] > 7.0) & (allpos[:n, 1] < 8.5)  # a "free surface" band
     cls = np.where(band, freesurface.FREE, freesurface.INNER).astype(np.int8)[src]
 
-    def acc_of(delta_u, skip):
-        drho, acc = np.zeros(n), np.zeros((n, 2))
-        ulph.rates(n, allpos, vel, rho, mass, np.zeros((m, 2)), np.zeros((m, 2)), minv, mdiag,
-                   cls, start, index, h, 20.0, 1000.0, 0.0, 0.0, 0, 1, 0, 0, 0, 0, 0, 0,
-                   delta_u, skip, gradu, 0, rho, drho, acc, DM)
+    def acc_of(delta_u, classes):
+        _, acc, _ = ulph_rates(n, allpos, vel, rho, mass, start, index, h, minv=minv,
+                               mdiag=mdiag, cls=classes, gradu=gradu, delta_u=delta_u,
+                               u_div_du=False)
         return acc
 
-    base = acc_of(0.0, 0)
-    a_all, a_skip = acc_of(0.1, 0) - base, acc_of(0.1, 1) - base
+    base = acc_of(0.0, cls)
+    a_all, a_skip = acc_of(0.1, inner) - base, acc_of(0.1, cls) - base
     assert np.abs(a_all[band]).min() > 0 and np.all(a_skip[band] == 0.0)
     d = np.abs(allpos[:n, 1, None] - np.array([7.0, 8.5])).min(axis=1)
     far = ~band & (d > 2 * h + 0.2)  # no band particle within the support
@@ -363,14 +353,13 @@ def test_mass_flux_conserves_mass_and_is_the_divergence_of_rho_du(esdt):
             mass = (1000.0 * (1 + 0.05 * rng.uniform(size=n)))[src]
         cls = np.zeros(m, np.int8)
         minv, full, mdiag = np.zeros((m, 3)), np.zeros((m, 3)), np.ones(n)
-        ulph.moments(n, allpos, rho, mass, start, index, h, cls, 0.5, 1, 0.5, minv, full,
-                     mdiag)
+        ulph_moments(n, allpos, rho, mass, start, index, h, cls, minv=minv, full=full,
+                     mdiag=mdiag, m_iso=0.5)
         minv[n:] = minv[src[n:]]
         du = du_of(rng, allpos, src, n)
-        drho, acc, dm = np.zeros(n), np.zeros((n, 2)), np.full(n, np.nan)
-        ulph.rates(n, allpos, 0 * du, rho, mass, du, np.zeros((m, 2)), minv, mdiag, cls,
-                   start, index, h, 20.0, 1000.0, 0.0, 0.0, 0, esdt, 0, 1, 1, 2, 0, 0, 0.0, 0, ZG,
-                   1, rho, drho, acc, dm)
+        _, _, dm = ulph_rates(n, allpos, 0 * du, rho, mass, start, index, h, minv=minv,
+                              mdiag=mdiag, cls=cls, du=du, esdt=esdt, shifting=True,
+                              mass_flux=True)
         return n, h, allpos, mass[:n] / rho[:n], rho[:n], dm
 
     n, h, allpos, vol, rho, dm = flux(0.15, lambda rng, p, src, n: rng.normal(

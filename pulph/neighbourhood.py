@@ -1,0 +1,154 @@
+"""The rows a rank's loops see in one time step, their neighbour lists and their refresh.
+
+Built once per step (:meth:`Neighbourhood.build`): the owned rows, the halo rows received
+from the neighbouring slabs (x-shifted across a periodic seam), the ghost rows mirrored
+across each wall, and CSR neighbour lists of the owned rows sorted by global key. Within
+the step, :meth:`refresh_state` brings a stage's state into every row and
+:meth:`refresh` the halo and ghost rows of fields a later loop reads from neighbours, by
+each field's ghost rule (pulph/physics/walls.py).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pulph.neighbours.cells import neighbour_lists
+from pulph.physics.groups import Pairs
+from pulph.physics.walls import ghost_key, mirror_rows, mirror_state
+from pulph.state import GhostLayer, Local
+
+
+class Neighbourhood:
+    """Owned, halo and ghost rows of one step on one rank. Collective methods.
+
+    slabs : parallel.exchange.Slabs; walls : [(axis, coordinate [m], no_slip)];
+    gravity float64[2] [m/s^2], rho0 [kg/m^3], c0 [m/s] (ghost pressure); h [m];
+    fields : the extra state.Field specs the run's loops read.
+    """
+
+    def __init__(self, slabs, walls, gravity, rho0, c0, h, fields=()):
+        self.slabs, self.walls = slabs, walls
+        self.gravity, self.rho0, self.c0, self.h = gravity, rho0, c0, h
+        self.fields = tuple(fields)
+        self.loc: Local | None = None
+        self.plan = None
+        self.pairs: Pairs | None = None
+        self.radius = 0.0
+
+    def build(self, ids, pos, mass, radius):
+        """Halo plan, ghost layers and neighbour lists within ``radius`` [m]. Collective.
+
+        ids int64[n_own], pos float64[n_own, 2], mass float64[n_own] of the owned rows
+        (already migrated to this slab).
+        """
+        slabs = self.slabs
+        plan = slabs.plan(pos[:, 0])
+        self.plan = plan
+        n_own = len(ids)
+        halo_ids = slabs.exchange(plan, ids)
+        halo_pos = slabs.exchange(plan, pos, shift_col0=True)
+        halo_mass = slabs.exchange(plan, mass)
+        # ghost layers: sources are any earlier row within the radius of the wall
+        layers = []
+        row = n_own + plan.n_recv
+        cur_pos = np.concatenate([pos, halo_pos])
+        cur_kind = np.zeros(row, np.int64)  # mirror bits of each row (0 = real particle)
+        cur_ids = np.concatenate([ids, halo_ids])
+        for axis, w, no_slip in self.walls:
+            src = np.flatnonzero(np.abs(cur_pos[:, axis] - w) < radius).astype(np.int64)
+            gpos = cur_pos[src].copy()
+            gpos[:, axis] = 2.0 * w - gpos[:, axis]
+            layers.append(GhostLayer(axis, w, no_slip, src, row))
+            row += len(src)
+            cur_pos = np.concatenate([cur_pos, gpos])
+            cur_kind = np.concatenate([cur_kind, cur_kind[src] ^ (1 << axis)])
+            cur_ids = np.concatenate([cur_ids, cur_ids[src]])
+        loc = Local(n_own, plan.n_recv, row - n_own - plan.n_recv, self.fields)
+        loc.layers = layers
+        loc.ids[:] = cur_ids
+        loc.key[:] = ghost_key(cur_ids, cur_kind)
+        loc.pos[:] = cur_pos
+        loc.mass[:n_own] = mass
+        loc.mass[n_own:n_own + plan.n_recv] = halo_mass
+        self.loc = loc
+        self.radius = radius
+        start, index = neighbour_lists(n_own, loc.pos, radius, loc.key)
+        self.pairs = Pairs(n_own, start, index, self.h)
+
+    def refresh_state(self, pos, vel, rho, mass=None):
+        """Owned stage state into the local rows; halo by exchange; ghosts by mirroring.
+
+        mass : the stage masses when they evolve (the ULPH mass flux), else None: the masses
+        of build() stand for the whole step. With evolving masses the rows' rho_src (the
+        density of the particle a row stands for) is set too.
+        """
+        loc, n = self.loc, self.loc.n_own
+        loc.pos[:n], loc.vel[:n], loc.rho[:n] = pos, vel, rho
+        cols = [pos, vel, rho] if mass is None else [pos, vel, rho, mass]
+        recv = self.slabs.exchange(self.plan, np.column_stack(cols), shift_col0=True)
+        a, b = n, n + self.plan.n_recv
+        loc.pos[a:b], loc.vel[a:b], loc.rho[a:b] = recv[:, 0:2], recv[:, 2:4], recv[:, 4]
+        if mass is not None:
+            loc.mass[:n] = mass
+            loc.mass[a:b] = recv[:, 5]
+            loc.rho_src[:b] = loc.rho[:b]
+            for g in loc.layers:
+                loc.rho_src[g.first:g.first + len(g.src)] = loc.rho_src[g.src]
+        for g in loc.layers:
+            s, e = g.first, g.first + len(g.src)
+            pg, vg, rg, mg = mirror_state(g.axis, g.wall, g.no_slip, self.gravity, self.rho0,
+                                          self.c0, loc.pos[g.src], loc.vel[g.src],
+                                          loc.rho[g.src], loc.mass[g.src])
+            loc.pos[s:e], loc.vel[s:e], loc.rho[s:e], loc.mass[s:e] = pg, vg, rg, mg
+
+    def refresh(self, fields):
+        """Halo and ghost rows of fields computed on the owned rows, in one exchange.
+
+        fields : sequence of (name, ghost rule) (rules: physics.walls.GHOST_RULES). Layers
+        are filled in order, so corner ghosts mirror the ghosts of an earlier layer.
+        """
+        loc, n = self.loc, self.loc.n_own
+        arrays = [getattr(loc, name) for name, _ in fields]
+        if not arrays:
+            return
+        cols = [a[:n].reshape(n, int(np.prod(a.shape[1:]))).astype(np.float64)
+                for a in arrays]
+        recv = self.slabs.exchange(self.plan, np.column_stack(cols))
+        c = 0
+        for a in arrays:
+            w = 1 if a.ndim == 1 else a.shape[1]
+            val = recv[:, c:c + w]
+            a[n:n + self.plan.n_recv] = val[:, 0] if a.ndim == 1 else val
+            c += w
+        for g in loc.layers:
+            s, e = g.first, g.first + len(g.src)
+            for a, (_, rule) in zip(arrays, fields, strict=True):
+                a[s:e] = mirror_rows(rule, g.axis, g.no_slip, a[g.src], self.gravity,
+                                     self.rho0, self.c0)
+
+
+class LocalRows(Neighbourhood):
+    """A neighbourhood of owned rows only, with no exchange: the kernels' warm-up and
+    tests (``refresh`` leaves the halo and ghost rows, of which there are none, alone)."""
+
+    def __init__(self, pos, h, radius, fields=()):
+        super().__init__(None, [], np.zeros(2), 1000.0, 10.0, h, fields)
+        n = len(pos)
+        loc = Local(n, 0, 0, self.fields)
+        loc.ids[:] = np.arange(n)
+        loc.key[:] = ghost_key(loc.ids, np.zeros(n, np.int64))
+        loc.pos[:] = pos
+        self.loc = loc
+        self.radius = radius
+        start, index = neighbour_lists(n, loc.pos, radius, loc.key)
+        self.pairs = Pairs(n, start, index, h)
+
+    def refresh_state(self, pos, vel, rho, mass=None):
+        loc = self.loc
+        loc.pos[:], loc.vel[:], loc.rho[:] = pos, vel, rho
+        if mass is not None:
+            loc.mass[:] = mass
+            loc.rho_src[:] = rho
+
+    def refresh(self, fields):
+        return None

@@ -1,0 +1,188 @@
+"""What every scheme is: options, fields, a plan of loops and exchanges, a time-step rule.
+
+A scheme module defines a subclass of :class:`Scheme` and registers it
+(pulph/schemes/__init__.py). The simulation only ever calls the methods here; it knows no
+scheme's internals. The plans (:meth:`Scheme.step_plan`, :meth:`Scheme.stage_plan`) are
+the one declaration of which loops run and which fields are exchanged after them: the
+same lists drive the halo refresh, the ``--dry-run`` description and the warm-up that
+compiles the loops before the timed run.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from pulph.physics import freesurface
+from pulph.physics.timestep import time_step
+from pulph.state import Field
+
+
+@dataclass(frozen=True)
+class Scene:
+    """What a scheme needs to know of the run. SI units.
+
+    dx : initial spacing [m]; h : smoothing length [m]; c0 [m/s]; rho0 [kg/m^3];
+    nu : kinematic viscosity [m^2/s]; gravity : (gx, gy) [m/s^2] (its largest magnitude
+    enters the time step); free_surface : the fluid has a free surface and its
+    detection is on (else every particle is INNER and no detection runs).
+    """
+
+    dx: float
+    h: float
+    c0: float
+    rho0: float
+    nu: float
+    gravity: tuple
+    free_surface: bool
+
+
+@dataclass(frozen=True)
+class Loop:
+    """A loop over the owned rows: its name, what it computes, and the call (nb) -> None."""
+
+    name: str
+    what: str
+    run: Callable
+
+
+@dataclass(frozen=True)
+class Exchange:
+    """Halo and ghost rows of ``fields`` ((name, ghost rule), ...) in one message, because
+    a later loop reads them from neighbours (``why``)."""
+
+    fields: tuple
+    why: str
+
+
+# the free-surface detection's fields (docs/method.md §4)
+SURFACE_FIELDS = (Field("lam", doc="lambda_min(B) [-]"),
+                  Field("is_free", (), np.int8, doc="1 on free-surface rows"))
+
+
+class Scheme:
+    """Base of the schemes: options, scene, the shared free-surface step and run order.
+
+    ``Options`` must have at least ``h_dx`` (h / dx), ``cfl`` and ``free_surface`` (bool);
+    a scheme overrides ``stage_plan`` and ``rates`` and, if it has any, ``step_plan`` and
+    ``fields``.
+    """
+
+    name: ClassVar[str] = ""
+    Options: ClassVar[type]
+    evolves_mass: ClassVar[bool] = False  # masses change (the ULPH mass flux)
+
+    def __init__(self, options, scene: Scene):
+        self.options, self.scene = options, scene
+        self.umax = 0.0
+        self.mu = scene.rho0 * scene.nu
+
+    # ------------------------------------------------------------- declarations
+    def fields(self) -> list[Field]:
+        """The extra per-row arrays the scheme's loops read or write."""
+        out = [Field("cls", (), np.int8, doc="class: 0 inner, 1 vicinity, 2 free surface"),
+               Field("normal", (2,), doc="outward unit normal estimate"),
+               Field("dist_free", (), np.float64, np.inf,
+                     doc="distance to the nearest free-surface particle l_i [m]")]
+        if self.scene.free_surface:
+            out += SURFACE_FIELDS
+        return out
+
+    def surface_plan(self) -> list:
+        """Free-surface detection and classes, once per step (docs/method.md §4)."""
+        if not self.scene.free_surface:
+            return []
+        return [Loop("detect", "free-surface detection", self._detect),
+                Exchange((("is_free", "copy"),), "the classes read the neighbours' flags"),
+                Loop("classify", "classes inner / vicinity / free", self._classify)]
+
+    def step_plan(self) -> list:
+        """Loops and exchanges once per step (at the first stage), after the classes."""
+        return []
+
+    def stage_plan(self) -> list:
+        """Loops and exchanges at every stage; the last loop leaves the rates."""
+        raise NotImplementedError
+
+    def time_step(self) -> float:
+        """dt [s] (docs/method.md §5.2): the acoustic, viscous and body-force limits."""
+        s = self.scene
+        return time_step(self.options.cfl, s.h, s.c0, s.nu, float(np.hypot(*s.gravity)))
+
+    def describe(self) -> list[str]:
+        """Lines for --dry-run: the options, then the plans."""
+        opts = ", ".join(f"{k}={v}" for k, v in asdict(self.options).items())
+        lines = [f"scheme {self.name}: {opts}"]
+        once = self.surface_plan() + self.step_plan()
+        if once:
+            lines.append("per step, first stage: " + _plan_text(once))
+        state = "pos/vel/rho/mass" if self.evolves_mass else "pos/vel/rho"
+        lines.append(f"per RK4 stage (x4): exchange {state} -> ghosts -> "
+                     + _plan_text(self.stage_plan()))
+        return lines
+
+    # --------------------------------------------------------------- execution
+    def begin_step(self, umax: float) -> None:
+        """The shifting velocity scale of this step [m/s]: the global max speed, or the
+        fixed shift_ma c0."""
+        ma = getattr(self.options, "shift_ma", 0.0)
+        self.umax = ma * self.scene.c0 if ma > 0 else umax
+
+    def first_stage(self, nb) -> None:
+        """Run the once-per-step plan on the refreshed state of the first stage."""
+        run_plan(self.surface_plan() + self.step_plan(), nb)
+
+    def rates(self, nb, vel):
+        """(dpos, dvel, drho, dmass or None) of the owned rows at one stage."""
+        raise NotImplementedError
+
+    # ------------------------------------------------------------ shared loops
+    def _detect(self, nb):
+        loc = nb.loc
+        freesurface.detect_free_surface(nb.pairs, loc.particles(), loc.lam, loc.normal,
+                                        loc.is_free)
+
+    def _classify(self, nb):
+        loc = nb.loc
+        freesurface.classify(nb.pairs, loc.pos, loc.is_free, loc.cls, loc.dist_free)
+
+    # ------------------------------------------------------------------ warm-up
+    def warm_up(self) -> None:
+        """Compile this scheme's loops on a 6 x 6 lattice with a free surface (no MPI)."""
+        from pulph.neighbourhood import LocalRows
+
+        dx = self.scene.dx
+        g = (np.arange(6) + 0.5) * dx
+        x, y = np.meshgrid(g, g, indexing="ij")
+        pos = np.column_stack([x.ravel(), y.ravel()])
+        nb = LocalRows(pos, self.scene.h, 2.0 * self.scene.h * 1.05, self.fields())
+        n = len(pos)
+        rho = np.full(n, self.scene.rho0)
+        nb.loc.mass[:] = rho * dx * dx
+        vel = np.zeros((n, 2))
+        self.begin_step(1.0)
+        nb.refresh_state(pos, vel, rho, nb.loc.mass.copy() if self.evolves_mass else None)
+        self.first_stage(nb)
+        self.rates(nb, vel)
+
+
+def run_plan(plan, nb) -> None:
+    """Execute loops and exchanges in order."""
+    for item in plan:
+        if isinstance(item, Loop):
+            item.run(nb)
+        else:
+            nb.refresh(item.fields)
+
+
+def _plan_text(plan) -> str:
+    parts = []
+    for item in plan:
+        if isinstance(item, Loop):
+            parts.append(f"loop {item.name} ({item.what})")
+        else:
+            parts.append("exchange " + ", ".join(f for f, _ in item.fields))
+    return " -> ".join(parts)

@@ -1,0 +1,76 @@
+"""The consistent delta-plus-SPH scheme (docs/method.md §3), the paper's baseline."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pulph.config import param
+from pulph.physics import deltaplus
+from pulph.schemes.base import Exchange, Loop, Scheme, run_plan
+from pulph.schemes.options import Common
+from pulph.state import Field
+
+
+@dataclass(frozen=True)
+class DeltaPlusOptions(Common):
+    """delta-plus-SPH: CFL 1.5 and the anti-clumping exponent n = 4 (Sun et al. 2019)."""
+
+    cfl: float = param(1.5, "-", "acoustic CFL number, dt = cfl h / c0", lo=0.05, hi=2.0)
+    shift_n: float = param(4.0, "-", "anti-clumping exponent n", lo=0.0, hi=10.0)
+
+
+class DeltaPlusSPH(Scheme):
+    """delta-plus-SPH: renormalised density gradient and shifting, then the rates."""
+
+    name = "delta-plus-sph"
+    Options = DeltaPlusOptions
+
+    def __init__(self, options, scene):
+        super().__init__(options, scene)
+        o = options
+        self.terms = deltaplus.Terms(diffusion=o.delta > 0, viscous=self.mu > 0,
+                                     shifting=o.shifting, u_div_du=o.u_div_du)
+        self.prepare_loop, self.rates_loop = deltaplus.loops(self.terms)
+        self.coefs = deltaplus.RatesCoefs(float(scene.c0), float(scene.rho0),
+                                          float(o.delta), float(self.mu))
+
+    def fields(self):
+        return [*super().fields(), Field("gradrho", (2,), doc="<grad rho>^L [kg/m^4]"),
+                Field("du", (2,), doc="shifting velocity [m/s]")]
+
+    def stage_plan(self):
+        t = self.terms
+        what = ", ".join(w for w, on in (("L-corrected grad rho", t.diffusion),
+                                         ("shifting du", t.shifting)) if on) or "nothing"
+        read = [(f, rule) for f, rule, on in (("gradrho", "density_gradient", t.diffusion),
+                                              ("du", "vector", t.shifting)) if on]
+        plan = [Loop("prepare", what, self._prepare)]
+        if read:
+            plan.append(Exchange(tuple(read), "the rates read the neighbours' values"))
+        terms = ", ".join(w for w, on in (("diffusion", t.diffusion), ("viscous", t.viscous),
+                                          ("shift terms", t.shifting)) if on)
+        plan.append(Loop("rates", "continuity, momentum" + (", " + terms if terms else ""),
+                         self._rates))
+        return plan
+
+    def _prepare(self, nb):
+        o, loc = self.options, nb.loc
+        c = deltaplus.PrepareCoefs(float(self.scene.dx), float(self.umax), float(o.shift_r),
+                                   float(o.shift_n), float(o.shift_cap))
+        self.prepare_loop(nb.pairs, loc.particles(), loc.cls, loc.normal, c, loc.gradrho,
+                          loc.du)
+
+    def _rates(self, nb):
+        loc, n = nb.loc, nb.loc.n_own
+        self.drho = np.empty(n)
+        self.acc = np.empty((n, 2))
+        self.rates_loop(nb.pairs, loc.particles(), loc.du, loc.gradrho, self.coefs,
+                        self.drho, self.acc)
+
+    def rates(self, nb, vel):
+        run_plan(self.stage_plan(), nb)
+        acc = self.acc
+        acc += np.asarray(self.scene.gravity, dtype=np.float64)
+        return vel + nb.loc.du[:nb.loc.n_own], acc, self.drho, None

@@ -1,0 +1,61 @@
+"""Scheme options: one frozen dataclass per scheme, fields made with :func:`pulph.config.param`.
+
+The options every particle scheme here shares (smoothing length, time step, density
+diffusion, shifting) are declared once in :class:`Common`; each scheme's class adds its
+own and resets the defaults that differ. An option of another scheme is refused by name
+(:func:`resolve_options`), never silently ignored. Equations: docs/method.md.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+from pulph.config import ConfigError, param, resolve, split_pairs
+
+
+@dataclass(frozen=True)
+class Common:
+    """Options of every scheme (docs/method.md §2, §3)."""
+
+    h_dx: float = param(2.0, "-", "smoothing length over particle spacing", lo=1.0, hi=3.0)
+    cfl: float = param(1.5, "-", "acoustic CFL number, dt = cfl h / c0", lo=0.05, hi=2.0)
+    delta: float = param(0.1, "-", "density diffusion coefficient (0 = off)", lo=0.0, hi=1.0)
+    shifting: bool = param(True, "", "particle shifting (and its consistent terms)")
+    shift_r: float = param(0.2, "-", "anti-clumping amplitude R", lo=0.0, hi=10.0)
+    shift_n: float = param(4.0, "-", "anti-clumping exponent n", lo=0.0, hi=10.0)
+    shift_ma: float = param(0.0, "-", "fixed shifting Mach number; 0 = max speed / c0",
+                            lo=0.0, hi=1.0)
+    shift_cap: float = param(0.0, "-", "limit |du| to shift_cap * U_max; 0 = no limit",
+                             lo=0.0, hi=100.0)
+    u_div_du: bool = param(True, "", "include -u (div du) in momentum")
+    free_surface: bool = param(True, "", "free-surface detection (where there is one)")
+
+
+def option_names(options_cls) -> list[str]:
+    return [f.name for f in dataclasses.fields(options_cls)]
+
+
+def resolve_options(scheme: str, options_cls, overrides, foreign=()) -> object:
+    """Options of ``scheme`` from KEY=VALUE strings or a dict, each checked.
+
+    ``foreign`` : the option names of the other schemes; one of those is refused with
+    a line that says which scheme has it, an unknown name with the valid ones.
+    """
+    items = overrides.items() if isinstance(overrides, dict) else list(split_pairs(overrides))
+    own = set(option_names(options_cls))
+    for key, _ in items:
+        if key not in own:
+            if key in foreign:
+                raise ConfigError(f"option {key} is not one of scheme {scheme} (valid: "
+                                  + ", ".join(sorted(own)) + ")")
+            raise ConfigError(f"unknown scheme option {key!r}; valid for {scheme}: "
+                              + ", ".join(sorted(own)))
+    return resolve(options_cls, dict(items))
+
+
+def replace_options(options, scheme: str, overrides, foreign=()) -> object:
+    """``options`` with the fields in ``overrides`` replaced (checked as above)."""
+    items = overrides.items() if isinstance(overrides, dict) else list(split_pairs(overrides))
+    new = resolve_options(scheme, type(options), dict(items), foreign)
+    return dataclasses.replace(options, **{k: getattr(new, k) for k, _ in items})

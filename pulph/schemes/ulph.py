@@ -1,0 +1,172 @@
+"""ULPH and ULPH-ESDT (docs/method.md §2): the paper's method and its plain variant.
+
+ULPH-ESDT averages the operator matrices of a pair, (A_i + A_j)/2, in the shifting, the
+shift fluxes, the density diffusion and the viscous term; plain ULPH uses A_i. The two
+share everything else, so ``Ulph`` is ULPH-ESDT with ``esdt = False``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pulph.config import param
+from pulph.physics import ulph
+from pulph.schemes.base import Exchange, Loop, Scheme, run_plan
+from pulph.schemes.options import Common
+from pulph.state import Field
+
+VISCOUS_FORMS = ("mc", "laplacian")
+SHIFT_FLUXES = ("sum", "diff")
+VICINITY_SHIFTS = ("chi", "none")
+
+
+@dataclass(frozen=True)
+class UlphOptions(Common):
+    """ULPH options. Defaults measured at h = 1.35dx (docs/method.md §7): CFL 1.0, n = 0.4
+    as the paper prints it, and the four named departures from the paper that the
+    evidence favours (m_iso, shift_flux, mass_flux, delta_u), each a switch."""
+
+    cfl: float = param(1.0, "-", "acoustic CFL number, dt = cfl h / c0", lo=0.05, hi=2.0)
+    shift_n: float = param(0.4, "-", "anti-clumping exponent n", lo=0.0, hi=10.0)
+    viscous: str = param("mc", "", "viscous form: Monaghan-Cleary with the ULPH weight, or "
+                         "the ULPH Laplacian", choices=VISCOUS_FORMS)
+    m_iso: float = param(0.5, "-", "operator matrix (1 - m_iso) M^-1 + m_iso (2/tr M) I; "
+                         "0 = Eq. 4 as printed", lo=0.0, hi=1.0)
+    m_prime: bool = param(False, "", "Eq. 5's diagonal M' on free-surface and vicinity rows "
+                          "(the paper; off: the full M)")
+    diag_div: bool = param(False, "", "2/tr(M) I in div u and div du (the paper's "
+                           "suggestion; off: A, energy-conjugate with the pressure gradient)")
+    shift_flux: str = param("diff", "", "Eq. 9's fluxes: sum form as printed, or "
+                            "difference form", choices=SHIFT_FLUXES)
+    vicinity_shift: str = param("none", "", "vicinity rows: Eq. 6's short-range shift "
+                                "(chi, the paper) or none", choices=VICINITY_SHIFTS)
+    mass_flux: bool = param(True, "", "ALE mass flux of the shifting, dm/dt = V "
+                            "<div(rho du)> (not in the paper)")
+    delta_u: float = param(0.01, "-", "velocity diffusion coefficient (not in the paper; "
+                           "0 = off)", lo=0.0, hi=1.0)
+
+
+class UlphEsdt(Scheme):
+    """ULPH with the extended support domain technique (the paper's method)."""
+
+    name = "ulph-esdt"
+    Options = UlphOptions
+    esdt = True
+    tuned_h_dx = 1.35  # the smoothing length the defaults were measured at
+
+    def __init__(self, options, scene):
+        super().__init__(options, scene)
+        o, s = options, scene
+        self.evolves_mass = o.mass_flux and o.shifting
+        self.chi_tab = ulph.chi_table(s.h, s.dx, o.shift_r, o.shift_n)
+        self.moments_loop = ulph.moments_loop(ulph.MomentTerms(o.m_prime, o.m_iso > 0))
+        self.pterms = ulph.PrepareTerms(esdt=self.esdt, gradrho=o.delta > 0,
+                                        gradu=o.delta_u > 0, shifting=o.shifting,
+                                        vicinity_chi=o.vicinity_shift == "chi")
+        self.prepare_loop = ulph.prepare_loop(self.pterms)
+        visc = 0 if self.mu <= 0 else 1 + VISCOUS_FORMS.index(o.viscous)
+        self.rterms = ulph.RatesTerms(viscous=visc, diffusion=o.delta > 0,
+                                      shifting=o.shifting, u_div_du=o.u_div_du,
+                                      sum_form=o.shift_flux == "sum", diag_div=o.diag_div,
+                                      esdt=self.esdt, velocity_diffusion=o.delta_u > 0,
+                                      mass_flux=self.evolves_mass)
+        self.rates_loop = ulph.rates_loop(self.rterms)
+        self.coefs = ulph.RatesCoefs(float(s.c0), float(s.rho0), float(o.delta),
+                                     float(self.mu), float(o.delta_u))
+        self._no_dmass = np.zeros(1)
+
+    def fields(self):
+        out = [*super().fields(),
+               Field("minv", (3,), doc="operator matrix A (xx, xy, yy) [1/m^2]"),
+               Field("minv_full", (3,), doc="full M^-1 (xx, xy, yy) [1/m^2]"),
+               Field("mdiag", fill=1.0, doc="mean diagonal of M [m^2]"),
+               Field("gradrho", (2,), doc="<grad rho> [kg/m^4]"),
+               Field("du", (2,), doc="shifting velocity [m/s]"),
+               Field("gradu", (4,), doc="<grad u> (du/dx, du/dy, dv/dx, dv/dy) [1/s]"),
+               Field("esdt_row", (), np.int8, 0 if self.scene.free_surface else 1,
+                     doc="1 where the ESDT branch of Eq. 6 applies")]
+        if self.evolves_mass:
+            out.append(Field("rho_src", fill=1.0, doc="density of the row's particle"))
+        return out
+
+    def step_plan(self):
+        o, fs = self.options, self.scene.free_surface
+        plan = []
+        # the ESDT rows of Eq. 6 and the velocity diffusion's pair skip read the
+        # neighbours' classes
+        if fs and (o.shifting or o.delta_u > 0):
+            plan.append(Exchange((("cls", "copy"),), "ESDT rows and the velocity "
+                                 "diffusion's skip read the neighbours' classes"))
+        if fs and o.shifting:
+            plan.append(Loop("esdt_rows", "rows of the ESDT branch of Eq. 6",
+                             self._esdt_rows))
+        what = "M^-1" + (", M' near the surface" if o.m_prime else "")
+        what += f", isotropic blend {o.m_iso:g}" if o.m_iso > 0 else ""
+        plan += [Loop("moments", what, self._moments),
+                 Exchange((("minv", "matrix"),), "the pressure gradient and the pair "
+                          "matrix read the neighbours' A")]
+        return plan
+
+    def stage_plan(self):
+        p, r = self.pterms, self.rterms
+        what = ", ".join(w for w, on in (("grad rho", p.gradrho), ("shifting du", p.shifting),
+                                         ("grad u", p.gradu), ("ESDT", p.esdt)) if on)
+        read = [(f, rule) for f, rule, on in (("gradrho", "density_gradient", p.gradrho),
+                                              ("du", "vector", p.shifting),
+                                              ("gradu", "velocity_gradient", p.gradu)) if on]
+        plan = [Loop("prepare", what or "nothing", self._prepare)]
+        if read:
+            plan.append(Exchange(tuple(read), "the rates read the neighbours' values"))
+        terms = ", ".join(w for w, on in (
+            ("diffusion", r.diffusion), ("viscous " + self.options.viscous, r.viscous),
+            ("shift terms", r.shifting), ("velocity diffusion", r.velocity_diffusion),
+            ("mass flux", r.mass_flux)) if on)
+        plan.append(Loop("rates", "continuity, momentum" + (", " + terms if terms else ""),
+                         self._rates))
+        return plan
+
+    # ------------------------------------------------------------------ loops
+    def _esdt_rows(self, nb):
+        loc = nb.loc
+        ulph.esdt_rows(nb.pairs, loc.pos, loc.cls, loc.esdt_row)
+
+    def _matrices(self, loc):
+        return ulph.Matrices(loc.minv, loc.minv_full, loc.mdiag)
+
+    def _moments(self, nb):
+        loc = nb.loc
+        self.moments_loop(nb.pairs, loc.particles(), loc.cls, 5.0 / 18.0 * self.scene.h ** 2,
+                          float(self.options.m_iso), self._matrices(loc))
+
+    def _prepare(self, nb):
+        loc = nb.loc
+        c = ulph.PrepareCoefs(float(self.umax if self.options.shifting else 0.0),
+                              float(self.options.shift_cap))
+        self.prepare_loop(nb.pairs, loc.particles(), self._matrices(loc),
+                          ulph.Surface(loc.cls, loc.dist_free, loc.esdt_row),
+                          self.chi_tab, c, ulph.PrepareOut(loc.gradrho, loc.du, loc.gradu))
+
+    def _rates(self, nb):
+        loc, n = nb.loc, nb.loc.n_own
+        self.drho = np.empty(n)
+        self.acc = np.empty((n, 2))
+        self.dmass = np.zeros(n) if self.evolves_mass else self._no_dmass
+        rho_src = loc.rho_src if self.evolves_mass else loc.rho
+        f = ulph.RatesIn(loc.du, loc.gradrho, loc.gradu, loc.cls, rho_src)
+        self.rates_loop(nb.pairs, loc.particles(), self._matrices(loc), f, self.coefs,
+                        ulph.RatesOut(self.drho, self.acc, self.dmass))
+
+    def rates(self, nb, vel):
+        run_plan(self.stage_plan(), nb)
+        self.acc += np.asarray(self.scene.gravity, dtype=np.float64)
+        return (vel + nb.loc.du[:nb.loc.n_own], self.acc, self.drho,
+                self.dmass if self.evolves_mass else None)
+
+
+class Ulph(UlphEsdt):
+    """Plain ULPH: the operator matrix of row i alone (no ESDT pair average)."""
+
+    name = "ulph"
+    esdt = False
