@@ -19,7 +19,7 @@ log = logging.getLogger("bench")
 def run(comm, extra):
     sim = Simulation(build_case("standing_wave", ["dx=0.02", "periods=10", *extra]), comm,
                      None)
-    sim.diag_every = 10
+    sim.outputs.diagnostics.steps = 10
     sim.run(50)
     return sim, sim.gather()
 

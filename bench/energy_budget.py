@@ -110,7 +110,7 @@ def main(argv):
         return out
 
     sim._rates = audited
-    sim.sample()
+    sim.outputs.sample(sim)
     every = max(1, int(round(case.period / 4 / sim.dt)))
     print(f"budget in units of Em(0), per class inner/vicinity/free; {case.scheme}")
     try:
@@ -118,7 +118,7 @@ def main(argv):
             state["audit"] = True
             sim.step()
             if sim.step_count % every == 0:
-                sim.sample()
+                sim.outputs.sample(sim)
                 em = sim.diag.array("mechanical_energy")
                 ek = sim.diag.array("kinetic_energy")
                 terms = " ".join(f"{nm}=" + "/".join(f"{v / em[0]:+.4f}" for v in cum[k])

@@ -23,10 +23,9 @@ import numpy as np
 
 from pulph import schemes
 from pulph.config import ConfigError, param, resolve
+from pulph.geometry import Box
 
 CASES_DIR = Path(__file__).resolve().parent.parent / "cases"
-SIDES = ("left", "right", "bottom", "top")
-KINDS = ("periodic", "slip", "noslip", "open")
 LATTICES = ("square", "hex")
 
 
@@ -41,7 +40,11 @@ class Case:
 
     ``fluid(x, y)`` returns a bool array: which lattice points (spacing dx, offset dx/2
     from ``lo``) are fluid. ``velocity(x, y)`` returns (u, v) and ``pressure(x, y)`` p
-    [Pa] of the initial state. ``boundaries`` maps each side to one of ``KINDS``.
+    [Pa] of the initial state. ``boundaries`` maps each side (``geometry.SIDES``) to one of
+    ``geometry.KINDS``. ``gravity`` is the uniform body force (it enters the potential
+    energy and the ghost pressure); ``body_force(x, y, t)``, if given, returns a further
+    acceleration (ax, ay) [m/s^2] that may depend on position and time (a central force, a
+    tank's horizontal acceleration); its work is not part of the mechanical energy.
     """
 
     name: str
@@ -82,23 +85,18 @@ class Case:
     # initial particle arrangement: "square" (spacing dx) or "hex" (rows alternately
     # offset by half a spacing, cell area ~ dx^2; stable under pressure at h = 1.35dx)
     lattice: str = "square"
+    body_force: Callable | None = None
+
+    @property
+    def box(self) -> Box:
+        return Box(tuple(self.lo), tuple(self.hi), dict(self.boundaries))
 
     def validate(self) -> None:
         """Raise ConfigError for an inconsistent case."""
         if not 0.0 < self.mach < 1.0:
             raise ConfigError(f"mach={self.mach:g} must be in (0, 1): the largest |u|/c0 "
                               "the flow is expected to reach")
-        for side in SIDES:
-            kind = self.boundaries.get(side)
-            if kind not in KINDS:
-                raise ConfigError(f"boundary {side}={kind!r}; valid: " + ", ".join(KINDS))
-        for a, b in (("left", "right"), ("bottom", "top")):
-            if (self.boundaries[a] == "periodic") != (self.boundaries[b] == "periodic"):
-                raise ConfigError(f"boundaries {a} and {b} must both be periodic or neither")
-        if self.boundaries["bottom"] == "periodic":
-            raise ConfigError("periodic y is not supported; slabs are cut along x only")
-        if self.boundaries["left"] == "open":
-            raise ConfigError("open x sides are not supported; use periodic, slip or noslip")
+        self.box.validate()
         if not (self.dx > 0):
             raise ConfigError(f"dx={self.dx} must be > 0")
         if self.lattice not in LATTICES:

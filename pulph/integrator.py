@@ -21,6 +21,7 @@ class RK4:
 
     stages = 4
     NEXT = (0.5, 0.5, 1.0, None)  # the step fraction of the next stage's state
+    TIMES = (0.0, 0.5, 0.5, 1.0)  # each stage's time within the step, as a fraction of dt
     WEIGHT = (1.0, 2.0, 2.0, 1.0)
 
     def step(self, y0, rates, dt):

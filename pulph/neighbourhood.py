@@ -14,7 +14,15 @@ import numpy as np
 
 from pulph.neighbours.cells import neighbour_lists
 from pulph.physics.groups import Pairs
-from pulph.physics.walls import ghost_key, mirror_rows, mirror_state
+from pulph.physics.walls import (
+    MIRROR_X,
+    MIRROR_Y,
+    SHIFT_DOWN,
+    SHIFT_UP,
+    ghost_key,
+    mirror_rows,
+    mirror_state,
+)
 from pulph.state import GhostLayer, Local
 
 
@@ -23,11 +31,12 @@ class Neighbourhood:
 
     slabs : parallel.exchange.Slabs; walls : [(axis, coordinate [m], no_slip)];
     gravity float64[2] [m/s^2], rho0 [kg/m^3], c0 [m/s] (ghost pressure); h [m];
-    fields : the extra state.Field specs the run's loops read.
+    fields : the extra state.Field specs the run's loops read; periodic_y : (lo, hi) [m]
+    of a periodic y axis, or None (its images are made on each rank: the slabs cut x only).
     """
 
-    def __init__(self, slabs, walls, gravity, rho0, c0, h, fields=()):
-        self.slabs, self.walls = slabs, walls
+    def __init__(self, slabs, walls, gravity, rho0, c0, h, fields=(), periodic_y=None):
+        self.slabs, self.walls, self.periodic_y = slabs, walls, periodic_y
         self.gravity, self.rho0, self.c0, self.h = gravity, rho0, c0, h
         self.fields = tuple(fields)
         self.loc: Local | None = None
@@ -48,21 +57,36 @@ class Neighbourhood:
         halo_ids = slabs.exchange(plan, ids)
         halo_pos = slabs.exchange(plan, pos, shift_col0=True)
         halo_mass = slabs.exchange(plan, mass)
-        # ghost layers: sources are any earlier row within the radius of the wall
+        # image layers: periodic-y copies of the owned and halo rows near the y faces, then
+        # mirror ghosts of any earlier row within the radius of each wall
         layers = []
         row = n_own + plan.n_recv
         cur_pos = np.concatenate([pos, halo_pos])
-        cur_kind = np.zeros(row, np.int64)  # mirror bits of each row (0 = real particle)
+        cur_kind = np.zeros(row, np.int64)  # image bits of each row (0 = real particle)
         cur_ids = np.concatenate([ids, halo_ids])
+
+        def add(layer, gpos, bits):
+            nonlocal row, cur_pos, cur_kind, cur_ids
+            layers.append(layer)
+            row += len(layer.src)
+            cur_pos = np.concatenate([cur_pos, gpos])
+            cur_kind = np.concatenate([cur_kind, cur_kind[layer.src] | bits])
+            cur_ids = np.concatenate([cur_ids, cur_ids[layer.src]])
+
+        if self.periodic_y is not None:
+            lo, hi = self.periodic_y
+            for shift, near, bits in ((hi - lo, cur_pos[:, 1] < lo + radius, SHIFT_UP),
+                                      (lo - hi, cur_pos[:, 1] >= hi - radius, SHIFT_DOWN)):
+                src = np.flatnonzero(near).astype(np.int64)
+                gpos = cur_pos[src].copy()
+                gpos[:, 1] += shift
+                add(GhostLayer(1, 0.0, False, src, row, shift), gpos, bits)
         for axis, w, no_slip in self.walls:
             src = np.flatnonzero(np.abs(cur_pos[:, axis] - w) < radius).astype(np.int64)
             gpos = cur_pos[src].copy()
             gpos[:, axis] = 2.0 * w - gpos[:, axis]
-            layers.append(GhostLayer(axis, w, no_slip, src, row))
-            row += len(src)
-            cur_pos = np.concatenate([cur_pos, gpos])
-            cur_kind = np.concatenate([cur_kind, cur_kind[src] ^ (1 << axis)])
-            cur_ids = np.concatenate([cur_ids, cur_ids[src]])
+            add(GhostLayer(axis, w, no_slip, src, row), gpos,
+                MIRROR_X if axis == 0 else MIRROR_Y)
         loc = Local(n_own, plan.n_recv, row - n_own - plan.n_recv, self.fields)
         loc.layers = layers
         loc.ids[:] = cur_ids
@@ -96,6 +120,11 @@ class Neighbourhood:
                 loc.rho_src[g.first:g.first + len(g.src)] = loc.rho_src[g.src]
         for g in loc.layers:
             s, e = g.first, g.first + len(g.src)
+            if g.shift:  # a periodic image: the same particle, shifted
+                loc.pos[s:e], loc.vel[s:e] = loc.pos[g.src], loc.vel[g.src]
+                loc.pos[s:e, g.axis] += g.shift
+                loc.rho[s:e], loc.mass[s:e] = loc.rho[g.src], loc.mass[g.src]
+                continue
             pg, vg, rg, mg = mirror_state(g.axis, g.wall, g.no_slip, self.gravity, self.rho0,
                                           self.c0, loc.pos[g.src], loc.vel[g.src],
                                           loc.rho[g.src], loc.mass[g.src])
@@ -123,8 +152,8 @@ class Neighbourhood:
         for g in loc.layers:
             s, e = g.first, g.first + len(g.src)
             for a, (_, rule) in zip(arrays, fields, strict=True):
-                a[s:e] = mirror_rows(rule, g.axis, g.no_slip, a[g.src], self.gravity,
-                                     self.rho0, self.c0)
+                a[s:e] = a[g.src] if g.shift else mirror_rows(
+                    rule, g.axis, g.no_slip, a[g.src], self.gravity, self.rho0, self.c0)
 
 
 class LocalRows(Neighbourhood):

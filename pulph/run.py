@@ -173,7 +173,7 @@ def run(case: Case, comm, out: Path, steps: int | None, resume_from: Path | None
     sim = _make(case, comm, out)
     if resume_from is not None:
         sim.restore(resume_from)
-    sim.checkpoint_every = 60.0 * checkpoint_minutes
+    sim.outputs.checkpoints.wall = 60.0 * checkpoint_minutes
     for line in plan_lines(sim):
         log.info(line)
     tuned = getattr(sim.scheme, "tuned_h_dx", None)

@@ -38,13 +38,16 @@ STATE = (Field("ids", (), np.int64), Field("key", (), np.int64), Field("pos", (2
 
 @dataclass
 class GhostLayer:
-    """Ghosts of rows ``src`` mirrored across the wall x_axis = ``wall``."""
+    """Image rows of rows ``src``: mirrored across the wall x_axis = ``wall`` (shift = 0),
+    or, for a periodic axis the slabs do not cut, the same particles shifted by ``shift``
+    [m] along ``axis`` (every field copied)."""
 
     axis: int
     wall: float
     no_slip: bool
     src: np.ndarray  # int64 source rows (owned, halo or earlier ghosts)
     first: int  # first ghost row
+    shift: float = 0.0
 
 
 class Local:

@@ -75,7 +75,7 @@ def ulph_prepare(n, pos, vel, rho, mass, start, index, h, *, minv, full, cls, gr
                               shifting=umax > 0, vicinity_chi=vicinity_chi)
     surf = ulph.Surface(cls, np.full(m, np.inf) if dist_free is None else dist_free,
                         np.ones(m, np.int8) if esdt_row is None else esdt_row)
-    tab = ulph.chi_table(h, 1.0, 0.2, 0.4) if chi_tab is None else chi_tab
+    tab = ulph.chi_table(h, h / 1.35, 0.2, 0.4) if chi_tab is None else chi_tab
     ulph.prepare_loop(terms)(pairs_of(n, start, index, h), particles_of(pos, vel, rho, mass),
                              ulph.Matrices(minv, full, np.ones(m)), surf, tab,
                              ulph.PrepareCoefs(float(umax), float(cap)),

@@ -72,9 +72,16 @@ def mirror_velocity_gradient(axis, no_slip, grad):
     return out
 
 
+# image kinds of a row, as bits of its sort key: mirrored across an x wall, across a y wall,
+# shifted by +L_y, by -L_y (a periodic y axis); a real particle (or a halo copy) is 0
+MIRROR_X, MIRROR_Y, SHIFT_UP, SHIFT_DOWN = 1, 2, 4, 8
+KINDS = 16
+
+
 def ghost_key(ids, kinds):
-    """Global sort key of rows: id * 4 + image kind (bit 0: x-mirror, bit 1: y-mirror)."""
-    return ids.astype(np.int64) * 4 + kinds
+    """Global sort key of rows: id * KINDS + image kind bits (unique among the neighbours of
+    any row; the order of (id, kind) is that of the key)."""
+    return ids.astype(np.int64) * KINDS + kinds
 
 
 def reflect_escaped(axis, wall, inside_above, pos, vel) -> int:

@@ -136,7 +136,8 @@ class Scheme:
         run_plan(self.surface_plan() + self.step_plan(), nb)
 
     def rates(self, nb, vel):
-        """(dpos, dvel, drho, dmass or None) of the owned rows at one stage."""
+        """(dpos, dvel, drho, dmass or None) of the owned rows at one stage; dvel without
+        the body force (the simulation adds gravity and the case's force)."""
         raise NotImplementedError
 
     # ------------------------------------------------------------ shared loops

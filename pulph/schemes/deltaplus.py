@@ -71,6 +71,4 @@ class DeltaPlusSPH(Scheme):
 
     def rates(self, nb, vel):
         run_plan(self.stage_plan(), nb)
-        acc = self.acc
-        acc += np.asarray(self.scene.gravity, dtype=np.float64)
-        return vel + nb.loc.du[:nb.loc.n_own], acc, self.drho, None
+        return vel + nb.loc.du[:nb.loc.n_own], self.acc, self.drho, None

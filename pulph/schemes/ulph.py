@@ -160,7 +160,6 @@ class UlphEsdt(Scheme):
 
     def rates(self, nb, vel):
         run_plan(self.stage_plan(), nb)
-        self.acc += np.asarray(self.scene.gravity, dtype=np.float64)
         return (vel + nb.loc.du[:nb.loc.n_own], self.acc, self.drho,
                 self.dmass if self.evolves_mass else None)
 

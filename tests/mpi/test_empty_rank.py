@@ -23,7 +23,7 @@ def test_dam_break_with_an_empty_slab_steps_and_writes(mpi_tmp_path):
     counts = sim.slabs.counts(len(sim.ids))
     assert counts[-1] == 0 and counts.sum() == sim.n_total
     sim.run(5)
-    snap = read_snapshot(sim.out_dir / sim.snapshots[-1][0], world)
+    snap = read_snapshot(sim.outputs.out_dir / sim.outputs.snapshots[-1][0], world)
     total = world.allreduce(len(snap["id"]))
     assert total == sim.n_total
     assert world.allreduce(int(not np.all(np.isfinite(snap["density"])))) == 0

@@ -15,7 +15,7 @@ def _run(comm, extra):
     case = build_case("standing_wave", ["dx=0.02", "periods=10", *extra])  # dx = H/50
     sim = Simulation(case, comm, None)
     sim.mass_at_start = sim.gather()["mass"]
-    sim.diag_every = 10
+    sim.outputs.diagnostics.steps = 10
     sim.run(STEPS)
     return sim, sim.gather()
 
@@ -80,6 +80,6 @@ def test_halo_and_ghost_neighbours_match_brute_force():
                 for j in np.flatnonzero(d < sim.nbr_radius):
                     jid = int(allp["id"][j])
                     if not (jid == loc.ids[i] and shift == 0 and not mirror):
-                        want.add(jid * 4 + mirror)
+                        want.add(jid * 16 + mirror)
         bad += got != want
     assert world.allreduce(bad) == 0

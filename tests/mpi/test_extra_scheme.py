@@ -17,7 +17,7 @@ STEPS = 60
 def _run(comm):
     case = build_case("standing_wave", ["scheme=wcsph", "dx=0.04", "length=1", "periods=10"])
     sim = Simulation(case, comm, None)
-    sim.diag_every = 5
+    sim.outputs.diagnostics.steps = 5
     sim.run(STEPS)
     return sim, sim.gather()
 

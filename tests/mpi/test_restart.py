@@ -27,7 +27,8 @@ def _sim(comm, out, extra=()):
         out.mkdir(parents=True, exist_ok=True)
     comm.Barrier()
     sim = Simulation(build_case("standing_wave", [*SCHEME, *extra]), comm, out)
-    sim.diag_every = 4  # a sample every 4 steps: the split at 14 falls between samples
+    # a sample every 4 steps: the split at 14 falls between samples
+    sim.outputs.diagnostics.steps = 4
     return sim
 
 

@@ -89,5 +89,4 @@ class Wcsph(Scheme):
 
     def rates(self, nb, vel):
         run_plan(self.stage_plan(), nb)
-        self.acc += np.asarray(self.scene.gravity, dtype=np.float64)
         return vel.copy(), self.acc, self.drho, None

@@ -35,7 +35,7 @@ def periodic_mirrored_reference(pos, length, radius):
                 d = np.hypot(*(q - pos[i]).T)
                 for j in np.flatnonzero(d < radius):
                     if not (j == i and shift == 0.0 and not mirror):
-                        keys.add(int(j) * 4 + (2 if mirror else 0))
+                        keys.add(int(j) * 16 + (2 if mirror else 0))
         out.append(keys)
     return out
 
@@ -54,5 +54,5 @@ def test_serial_lists_include_periodic_images_and_mirror_ghosts():
         got = {int(loc.ids[j]) * 0 + int(loc.key[j]) for j in
                sim.nb.pairs.index[sim.nb.pairs.start[i]:sim.nb.pairs.start[i + 1]]}
         # map lattice ids to reference row numbers in the key
-        got = {idx_of[k // 4] * 4 + (k % 4) for k in got}
+        got = {idx_of[k // 16] * 16 + (k % 16) for k in got}
         assert got == ref[idx_of[int(loc.ids[i])]]

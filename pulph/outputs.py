@@ -1,0 +1,203 @@
+"""A run's outputs as handlers on schedules: diagnostics rows, snapshots, checkpoints.
+
+Each output has a :class:`Schedule` (every so many steps, seconds of simulated time or
+seconds of wall time). The diagnostics sample the energies and the elevation probes
+(one Allreduce), the snapshots and checkpoints write the particle state collectively
+(pulph/io/snapshot.py), and :meth:`Outputs.restore` continues a run from one of them.
+A checkpoint's wall-clock due time is agreed by all ranks through the step's own
+reduction (Simulation._umax), so every rank writes it at the same step.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from pulph.config import ConfigError
+from pulph.io import restart
+from pulph.io.diagnostics import Diagnostics
+from pulph.io.snapshot import read_snapshot, write_snapshot
+from pulph.io.xdmf import write_xdmf
+from pulph.parallel.collectives import broadcast, sum_over_ranks
+from pulph.physics.energy import local_energies
+from pulph.physics.eos import pressure
+from pulph.physics.probes import local_surface_sums, surface_height
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class Schedule:
+    """When an output is due: every ``steps`` steps, every ``sim_time`` s of simulated time
+    or every ``wall`` s of wall time (0 = not by that measure)."""
+
+    steps: int = 0
+    sim_time: float = 0.0
+    wall: float = 0.0
+    last_wall: float = 0.0  # time.monotonic() of the last output
+    last_t: float = 0.0  # simulated time of the last output [s]
+
+    def due(self, step: int, t: float, dt: float) -> bool:
+        """By steps or simulated time (the same on every rank). The wall-clock part is
+        :meth:`wall_due`, a rank-local view the caller must agree on collectively."""
+        if self.steps and step % self.steps == 0:
+            return True
+        return bool(self.sim_time) and t - self.last_t >= self.sim_time - 0.5 * dt
+
+    def wall_due(self) -> bool:
+        return self.wall > 0 and time.monotonic() - self.last_wall > self.wall
+
+    def done(self, t: float) -> None:
+        self.last_wall, self.last_t = time.monotonic(), t
+
+
+class Outputs:
+    """The outputs of a Simulation ``sim`` into ``out_dir`` (None: diagnostics in memory
+    only, no files). Collective methods."""
+
+    def __init__(self, sim, out_dir: Path | None):
+        self.out_dir = Path(out_dir) if out_dir is not None else None
+        case, dt = sim.case, sim.dt
+        path = self.out_dir / "diagnostics.h5" if self.out_dir else None
+        self.diag = Diagnostics(path, sim.config_json, sim.rank == 0, probes=sim.probes)
+        self.snapshots: list[tuple] = []  # (file name, t, step, n) of the series
+        self.diagnostics = Schedule(steps=max(1, int(round(case.diag_interval / dt))))
+        self.snapshot_every = Schedule(steps=(max(1, int(round(case.snapshot_interval / dt)))
+                                              if case.snapshot_interval > 0 else 0))
+        self.checkpoints = Schedule()  # wall: set from --checkpoint; also on a stop signal
+
+    # ------------------------------------------------------------------ measures
+    @staticmethod
+    def measure(sim):
+        """Global (Ek, Ep, Ec) [J/m] float64[3] and the surface height Y [m]
+        float64[probes] at the elevation probes, in one Allreduce. Collective."""
+        case = sim.case
+        parts = [local_energies(sim.mass, sim.vel, sim.pos, sim.rho, sim.gravity, case.rho0,
+                                case.c0)]
+        if len(sim.probes):
+            period = sim.slabs.length if sim.slabs.periodic else 0.0
+            parts.append(local_surface_sums(sim.pos, sim.cls_own, sim.probes, 2.0 * sim.h,
+                                            period))
+        out = sum_over_ranks(sim.comm, np.concatenate(parts))
+        return out[:3], surface_height(out[3:])
+
+    def sample(self, sim):
+        """One diagnostics row."""
+        (ek, ep, ec), y = self.measure(sim)
+        em = ek + (ep - sim.e0[1]) + (ec - sim.e0[2])
+        self.diag.append(time=sim.t, kinetic_energy=ek, potential_energy=ep,
+                         compressible_energy=ec, mechanical_energy=em,
+                         n_particles=sim.n_total, wall_time=sim.wall,
+                         elevation=y - sim.y0)
+
+    # -------------------------------------------------------------- state files
+    @staticmethod
+    def state_fields(sim) -> dict:
+        """The owned particles' fields of a snapshot or checkpoint (io/snapshot.py)."""
+        return {"id": sim.ids, "position": sim.pos, "velocity": sim.vel, "density": sim.rho,
+                "mass": sim.mass, "pressure": pressure(sim.rho, sim.case.c0, sim.case.rho0),
+                "class": sim.cls_own}
+
+    @staticmethod
+    def state_attrs(sim) -> dict:
+        """Root attributes of a snapshot or checkpoint: all a resumed run needs
+        (io/restart.py)."""
+        return {"time": sim.t, "step": sim.step_count, "config": sim.config_json,
+                "wall": sim.wall, "e0": np.asarray(sim.e0, np.float64),
+                "y0": np.asarray(sim.y0, np.float64),
+                "bounds": np.asarray(sim.bounds, np.float64)}
+
+    def snapshot(self, sim):
+        """A collective snapshot and the refreshed XDMF sidecar."""
+        if self.out_dir is None:
+            return
+        name = f"snapshot_{len(self.snapshots):05d}.h5"
+        write_snapshot(self.out_dir / name, sim.comm, self.state_fields(sim),
+                       self.state_attrs(sim))
+        self.snapshots.append((name, sim.t, sim.step_count, sim.n_total))
+        if sim.rank == 0:
+            write_xdmf(self.out_dir / "snapshots.xdmf", self.snapshots)
+
+    def checkpoint(self, sim):
+        """``checkpoint.h5``, atomically replacing the last one."""
+        self.checkpoints.done(sim.t)
+        if self.out_dir is None:
+            return
+        write_snapshot(self.out_dir / restart.CHECKPOINT, sim.comm, self.state_fields(sim),
+                       self.state_attrs(sim))
+        log.info("checkpoint at step %d, t=%.6g s", sim.step_count, sim.t)
+
+    # ---------------------------------------------------------------- schedule
+    def start(self, sim):
+        """The outputs of the initial state (of a new run)."""
+        self.checkpoints.done(sim.t)
+        if sim.step_count == 0:
+            self.sample(sim)
+            if self.snapshot_every.steps or self.out_dir is not None:
+                self.snapshot(sim)
+
+    def after_step(self, sim, checkpoint_requested: bool):
+        """The outputs due after a step; a checkpoint if any rank asked for one."""
+        if self.diagnostics.due(sim.step_count, sim.t, sim.dt):
+            self.sample(sim)
+        if self.snapshot_every.due(sim.step_count, sim.t, sim.dt):
+            self.snapshot(sim)
+        if checkpoint_requested:
+            self.checkpoint(sim)
+
+    def finish(self, sim):
+        """The end state, once: a last diagnostics row and snapshot if not yet written."""
+        t_rec = self.diag.rows["time"]
+        if not t_rec or t_rec[-1] < sim.t - 0.5 * sim.dt:
+            self.sample(sim)
+        if self.out_dir is not None and (not self.snapshots
+                                         or self.snapshots[-1][2] != sim.step_count):
+            self.snapshot(sim)
+        self.diag.flush()
+
+    # ------------------------------------------------------------------ restore
+    def restore(self, sim, path: Path):
+        """Continue ``sim`` from the state in ``path`` (a snapshot or checkpoint).
+
+        Raises ConfigError on every rank if the file was written for another case,
+        parameter set or scheme (the rank count may differ). The diagnostics rows and the
+        snapshot list of the run folder are kept up to the state's time; the ones after it
+        (written before a crash, say) are dropped and will be written again.
+        """
+        data = read_snapshot(path, sim.comm)  # an even share of rows on each rank
+        a = data["attrs"]
+        stored = json.loads(a["config"])
+        diff = [k for k in restart.config_differences(stored, json.loads(sim.config_json))
+                if k not in {f"params.{p}" for p in sim.case.run_control}]
+        if diff:
+            raise ConfigError(f"{path} was written by another configuration (differs in "
+                              + ", ".join(diff) + ")")
+        sim.set_state(ids=data["id"], pos=data["position"], vel=data["velocity"],
+                      rho=data["density"], mass=data["mass"], cls=data["class"])
+        sim.t, sim.step_count = float(a["time"]), int(a["step"])
+        sim.wall = float(a["wall"])
+        sim.e0 = np.asarray(a["e0"], np.float64)
+        sim.y0 = np.asarray(a["y0"], np.float64)
+        if len(a["bounds"]) == sim.size + 1:  # the writer's decomposition, where it fits
+            sim.bounds = np.asarray(a["bounds"], np.float64)
+            sim.slabs.bounds = sim.bounds
+        if self.out_dir is not None:
+            rows, snaps = None, None
+            if sim.rank == 0:
+                rows = restart.history(self.out_dir / "diagnostics.h5",
+                                       sim.t + 0.5 * sim.dt, self.diag.rows)
+                snaps = [s for s in restart.snapshots(self.out_dir)
+                         if s[2] <= sim.step_count]
+            self.diag.rows, self.snapshots = broadcast(sim.comm, (rows, snaps))
+        log.info("resumed from %s at step %d, t=%.6g s", path, sim.step_count, sim.t)
+
+
+def step_count_to(t_end: float, dt: float) -> int:
+    """Steps of size dt [s] that reach t_end [s]."""
+    return int(math.ceil(t_end / dt - 1e-9))
