@@ -133,7 +133,17 @@ class Scheme:
 
     def first_stage(self, nb) -> None:
         """Run the once-per-step plan on the refreshed state of the first stage."""
-        run_plan(self.surface_plan() + self.step_plan(), nb)
+        run_plan(self._plans()[0], nb)
+
+    def run_stage(self, nb) -> None:
+        """Run the every-stage plan (its last loop leaves the rates)."""
+        run_plan(self._plans()[1], nb)
+
+    def _plans(self):
+        """(once-per-step plan, every-stage plan), made once: options and scene are fixed."""
+        if not hasattr(self, "_plan_cache"):
+            self._plan_cache = (self.surface_plan() + self.step_plan(), self.stage_plan())
+        return self._plan_cache
 
     def rates(self, nb, vel):
         """(dpos, dvel, drho, dmass or None) of the owned rows at one stage; dvel without

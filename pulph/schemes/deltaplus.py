@@ -8,7 +8,7 @@ import numpy as np
 
 from pulph.config import param
 from pulph.physics import deltaplus
-from pulph.schemes.base import Exchange, Loop, Scheme, run_plan
+from pulph.schemes.base import Exchange, Loop, Scheme
 from pulph.schemes.options import Common
 from pulph.state import Field
 
@@ -70,5 +70,5 @@ class DeltaPlusSPH(Scheme):
                         self.drho, self.acc)
 
     def rates(self, nb, vel):
-        run_plan(self.stage_plan(), nb)
+        self.run_stage(nb)
         return vel + nb.loc.du[:nb.loc.n_own], self.acc, self.drho, None

@@ -13,7 +13,7 @@ import numpy as np
 
 from pulph.config import param
 from pulph.physics import ulph
-from pulph.schemes.base import Exchange, Loop, Scheme, run_plan
+from pulph.schemes.base import Exchange, Loop, Scheme
 from pulph.schemes.options import Common
 from pulph.state import Field
 
@@ -159,7 +159,7 @@ class UlphEsdt(Scheme):
                         ulph.RatesOut(self.drho, self.acc, self.dmass))
 
     def rates(self, nb, vel):
-        run_plan(self.stage_plan(), nb)
+        self.run_stage(nb)
         return (vel + nb.loc.du[:nb.loc.n_own], self.acc, self.drho,
                 self.dmass if self.evolves_mass else None)
 

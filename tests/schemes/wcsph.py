@@ -24,7 +24,7 @@ import numpy as np
 from pulph.config import param
 from pulph.jit import loop, prange
 from pulph.physics.kernel import f_c2
-from pulph.schemes.base import Loop, Scheme, run_plan
+from pulph.schemes.base import Loop, Scheme
 
 Coefs = namedtuple("Coefs", "c0 rho0 alpha")
 
@@ -88,5 +88,5 @@ class Wcsph(Scheme):
                     self.drho, self.acc)
 
     def rates(self, nb, vel):
-        run_plan(self.stage_plan(), nb)
+        self.run_stage(nb)
         return vel.copy(), self.acc, self.drho, None
