@@ -1,9 +1,9 @@
-"""Standing wave in a periodic tank (Wu, Sun & Huang, §III; reference numerics.md §5.1).
+"""Standing wave in a periodic tank (Wu, Sun & Huang, §III; docs/method.md §8.1).
 
 Depth H = 1 m, length L = 2 m (two wavelengths, lambda = 1 m), periodic in x, a
 free-slip mirror bottom, flat free surface; initial velocity of the linear standing
 wave at zero elevation (Eq. 10) and hydrostatic pressure (Eq. 11). Reference: the
-linear viscous initial-value problem (numerics.md §5.4); inviscid runs should keep Em = E0.
+linear viscous initial-value problem (docs/method.md §8.1); inviscid runs should keep Em = E0.
 
 Run:  mpirun -n 2 python -m pulph standing_wave [--set re=2500] [--set h_dx=1.35]
 Cost: dx = H/100 (20 088 particles on the default hex lattice), h = 2dx, 5 periods:

@@ -1,8 +1,8 @@
 #!/bin/bash
-# SLURM job: the seed paper's study (python -m pulph.bench paper), every run on 2 ranks
+# SLURM job: the seed paper's study (python -m study paper), every run on 2 ranks
 # one after the other inside this allocation. Submit from the repository root:
 #     sbatch jobs/slurm_paper.sh [--part fig3 ...] [--force]
-# Results (figures, tables, per-run summaries) go to bench/results/paper/; run folders to
+# Results (figures, tables, per-run summaries) go to study/results/paper/; run folders to
 # runs/bench/paper/. The budget is off (--budget 0): the allocation's time limit rules.
 #SBATCH --job-name=pulph-paper
 #SBATCH --nodes=1
@@ -21,4 +21,4 @@ export NUMBA_CACHE_DIR=${TMPDIR:-/tmp}/pulph-numba-$SLURM_JOB_ID
 # each run is a job step of this allocation (the runner adds -n RANKS)
 export PULPH_BENCH_LAUNCHER="srun --exclusive"
 
-.venv/bin/python -m pulph.bench paper --budget 0 "$@"
+.venv/bin/python -m study paper --budget 0 "$@"

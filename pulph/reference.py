@@ -1,4 +1,4 @@
-"""Linear viscous standing-wave reference (reference numerics.md §5.4).
+"""Linear viscous standing-wave reference (docs/method.md §8.1).
 
 Finite depth H, free-slip bottom, stress-free surface; modes exp(s t) satisfy
 
@@ -87,7 +87,7 @@ def _clenshaw_curtis(n: int):
 
 def linear_ivp(k: float, depth: float, nu: float, amplitude: float, t_end: float,
                g: float = 9.81, n_cheb: int = 48, steps_per_period: int = 2000):
-    """Linear viscous initial-value problem of the seed's standing wave (numerics.md §5.4).
+    """Linear viscous initial-value problem of the seed's standing wave (docs/method.md §8.1).
 
     Stream function psi(y, t) with u = psi_y sin kx, v = -k psi cos kx, eta = N(t) cos kx:
     (D^2 - k^2) psi_t = nu (D^2 - k^2)^2 psi on 0 < y < H; psi = psi_yy = 0 at y = 0;

@@ -1,8 +1,34 @@
 #!/usr/bin/env bash
-# Set up if needed, then run the standing wave on 2 ranks (extra arguments go to pulph).
-set -euo pipefail
+# Set up if needed, then the main job: the paper's method (ULPH-ESDT at h = 1.35dx) on the
+# standing wave, on 2 ranks (RANKS=N for another count), ending with the summary table and
+# a figure of Ek/E0 and Em/E0 against the linear reference (DIR/history.png).
+# Extra arguments go to pulph: --set scheme=... or --set h_dx=... replace the defaults
+# above, --out DIR names the output folder (default runs/standing_wave-TIMESTAMP).
+set -uo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-bash "$ROOT/scripts/setup.sh"
+bash "$ROOT/scripts/setup.sh" || exit 1
 source "$ROOT/scripts/env.sh"
 cd "$ROOT"
-exec "$MPIEXEC" $OVERSUB -n "${RANKS:-2}" "$PY" -m pulph standing_wave "$@"
+args=("$@")
+given() {  # is KEY set in the arguments (as --set KEY=...)?
+  local a
+  for a in "${args[@]}"; do [[ $a == "$1="* ]] && return 0; done
+  return 1
+}
+defaults=()
+given scheme || defaults+=(--set scheme=ulph-esdt)
+given h_dx || defaults+=(--set h_dx=1.35)
+out=""
+for ((i = 0; i < ${#args[@]}; i++)); do
+  [[ ${args[i]} == --out ]] && out=${args[i + 1]:-}
+done
+if [ -z "$out" ]; then
+  out="runs/standing_wave-$(date +%Y%m%d-%H%M%S)"
+  defaults+=(--out "$out")
+fi
+"$MPIEXEC" $OVERSUB -n "${RANKS:-2}" "$PY" -m pulph standing_wave "${defaults[@]}" "$@"
+status=$?
+if [ -f "$out/diagnostics.h5" ]; then
+  "$PY" -m pulph plot "$out" || status=${status/#0/1}
+fi
+exit $status

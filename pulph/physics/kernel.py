@@ -1,4 +1,4 @@
-"""Wendland C2 smoothing kernel in 2-D, support radius 2h (reference numerics.md §1).
+"""Wendland C2 smoothing kernel in 2-D, support radius 2h (docs/method.md §1).
 
     W(r, h) = 7/(4 pi h^2) (1 - q/2)^4 (2q + 1),   q = r/h < 2
 

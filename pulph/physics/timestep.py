@@ -1,4 +1,4 @@
-"""Time-step limits (reference numerics.md §2.10 and §3.6).
+"""Time-step limits (docs/method.md §5.2).
 
     dt = min(CFL h / c0,  0.125 h^2 / nu,  0.25 sqrt(h / |g|))
 """

@@ -1,8 +1,9 @@
-"""Hydrostatic tank (numerics.md §7.2): stays at rest with p = rho0 g (H - y)."""
+"""Hydrostatic tank (docs/method.md §8.2): stays at rest with p = rho0 g (H - y)."""
 
 import math
 
 import numpy as np
+import pytest
 from mpi4py import MPI
 
 from pulph.case import build_case
@@ -11,11 +12,14 @@ from pulph.simulation import Simulation
 RHO0, G, H = 1000.0, 9.81, 1.0
 
 
-def test_tank_stays_hydrostatic_to_t20():
+@pytest.mark.parametrize("lid", [0, 1])
+def test_tank_stays_hydrostatic_to_t20(lid):
     """At t sqrt(g/H) = 20: |p - rho0 g (H - y)| <= 2% of rho0 g H below the surface layer,
-    and E_k / (rho0 g H^2 L) < 1e-4 (issue 2)."""
-    case = build_case("hydrostatic_tank", ["dx=0.04", "tg=20"])
+    and E_k / (rho0 g H^2 L) < 1e-4 (issue 2); also closed by a lid, where the free surface
+    is found because the water does not fill the box."""
+    case = build_case("hydrostatic_tank", ["dx=0.04", "tg=20", f"lid={lid}"])
     sim = Simulation(case, MPI.COMM_SELF, None)
+    assert sim.has_free_surface and len(sim.walls) == 3 + lid
     sim.run()
     assert sim.t >= 20 * math.sqrt(H / G) - 1e-9
     p = case.c0**2 * (sim.rho - RHO0)

@@ -1,7 +1,7 @@
 """Issue 2 acceptance runs (slow: about 8 min each on 2 cores; `pytest -m slow`).
 
 delta-plus-SPH, dx = H/100, h = 2dx, 2 ranks, against the linear initial-value reference
-of numerics.md §5.4 (inviscid: Em = E0).
+of docs/method.md §8.1 (inviscid: Em = E0).
 """
 
 import json

@@ -1,11 +1,11 @@
-"""Error measures of the paper benchmark (pulph/bench) on curves with known answers."""
+"""Error measures of the paper benchmark (study/) on curves with known answers."""
 
 import math
 
 import numpy as np
 
-from pulph.bench.metrics import ek_peaks, energy_error, phase_error
-from pulph.bench.paper import convergence_order, pareto
+from study.metrics import ek_peaks, energy_error, phase_error
+from study.paper import convergence_order, pareto
 
 T = 0.8
 
@@ -51,7 +51,7 @@ def test_convergence_order_and_pareto_front():
 
 
 def test_peak_error_is_the_worst_peak_energy():
-    from pulph.bench.metrics import peak_error
+    from study.metrics import peak_error
 
     t = np.linspace(0, 5 * T, 201)
     ref_t = np.linspace(0, 6 * T, 12001)

@@ -42,7 +42,8 @@ def test_bad_values_are_rejected_with_one_line(sets, needle):
 
 
 def test_unknown_case_names_the_valid_ones():
-    with pytest.raises(ConfigError, match="unknown case 'nope'; valid: dam_break, hydrostatic"):
+    with pytest.raises(ConfigError,
+                       match="unknown case 'nope'; valid: dam_break, elliptic_drop, hydrostatic"):
         build_case("nope", [])
 
 

@@ -23,7 +23,7 @@ def test_value_matches_independent_formula_and_reference_constant():
     h = 0.7
     for r in np.linspace(0, 1.6, 17):
         assert w_c2(r, h) == pytest.approx(w_ref(r, h), rel=1e-13, abs=1e-15)
-    assert w_c2(0.0, h) * h * h == pytest.approx(0.55704, abs=5e-6)  # numerics.md §1
+    assert w_c2(0.0, h) * h * h == pytest.approx(0.55704, abs=5e-6)  # docs/method.md §1
     assert w_c2(2 * h, h) == 0.0 and w_c2(3 * h, h) == 0.0
 
 

@@ -1,4 +1,4 @@
-"""The linear viscous standing-wave reference against the table of numerics.md §5.4."""
+"""The linear viscous standing-wave reference against the table of docs/method.md §8.1."""
 
 import math
 
@@ -44,7 +44,7 @@ def test_energy_ratio_matches_initial_value_table(re, t_over_T, em):
     assert energy_ratio(t_over_T * T, K, 1.0, nu_of(re)) == pytest.approx(em, abs=2.5e-3)
 
 
-# rows of the initial-value table of numerics.md §5.4: (t/T, Ek/E0, Em/E0, eta/A)
+# rows of the initial-value table of docs/method.md §8.1: (t/T, Ek/E0, Em/E0, eta/A)
 IVP_TABLE = {
     500: [(0.25, 0.0066, 0.8516, -0.9193), (0.50, 0.7065, 0.7067, -0.0164),
           (1.00, 0.5006, 0.5017, 0.0321), (1.75, 0.0030, 0.3020, 0.5468),

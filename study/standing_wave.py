@@ -1,15 +1,15 @@
 """Standing-wave validation runs of issue 2 (delta-plus-SPH), on 2 ranks by default.
 
 Runs each configuration with ``mpirun -n RANKS python -m pulph standing_wave``, reads
-``diagnostics.h5`` and writes ``bench/results/standing_wave_<scheme>.json`` and a
+``diagnostics.h5`` and writes ``study/results/standing_wave_<scheme>.json`` and a
 Markdown table beside it: Em/E0 at each whole period against the linear reference,
 wall time per step and particle-steps per second. Existing run folders are reused
 unless ``--force``.
 
-    python bench/standing_wave.py                 # all six runs (about 40 min here)
-    python bench/standing_wave.py --only inviscid-h2.0
-    python bench/standing_wave.py --lattice square   # the same runs from a square lattice
-    python bench/standing_wave.py --long --scheme ulph-esdt   # issue 3: 10T, 10T, 5T at 1.35dx
+    python study/standing_wave.py                 # all six runs (about 40 min here)
+    python study/standing_wave.py --only inviscid-h2.0
+    python study/standing_wave.py --lattice square   # the same runs from a square lattice
+    python study/standing_wave.py --long --scheme ulph-esdt   # issue 3: 10T, 10T, 5T at 1.35dx
 """
 
 from __future__ import annotations
@@ -26,10 +26,11 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from pulph.bench.metrics import ek_peaks
-
 ROOT = Path(__file__).resolve().parents[1]
-RESULTS = ROOT / "bench" / "results"
+sys.path.insert(0, str(ROOT))  # run as a script: the study package is beside it
+from study.metrics import ek_peaks  # noqa: E402
+
+RESULTS = ROOT / "study" / "results"
 RUNS = ROOT / "runs" / "bench"
 
 log = logging.getLogger("bench")

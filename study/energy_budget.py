@@ -1,6 +1,6 @@
 """Where the mechanical energy of a ULPH standing wave goes, term by term (not a test).
 
-    python bench/energy_budget.py [KEY=VALUE ...]
+    python study/energy_budget.py [KEY=VALUE ...]
 
 One rank. KEY=VALUE are standing-wave parameters (``dx``, ``h_dx``, ``cfl``, ``periods``,
 ``re``, ``lattice``, ``length``, ``scheme`` = ulph-esdt or ulph, ...) or scheme options

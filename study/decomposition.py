@@ -1,8 +1,8 @@
 """1 rank against N ranks after 50 steps of the standing wave at dx = H/50: the largest
 relative differences by particle id and in the energy diagnostics, for both schemes.
 
-    mpirun -n 2 python bench/decomposition.py
-    mpirun --oversubscribe -n 3 python bench/decomposition.py
+    mpirun -n 2 python study/decomposition.py
+    mpirun --oversubscribe -n 3 python study/decomposition.py
 """
 
 import logging

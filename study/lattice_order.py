@@ -10,7 +10,7 @@ For every snapshot of a standing-wave run (docs/ulph_study.md Part 4) this print
   the particles 3-6 dx below the local surface. An ordered lattice gives ~0 whatever its
   strain; clumps and gaps raise it.
 
-Usage: python bench/lattice_order.py RUN_DIR [RUN_DIR ...]
+Usage: python study/lattice_order.py RUN_DIR [RUN_DIR ...]
 
 Brute-force neighbour search in chunks (numpy only): about 10 s per snapshot of the
 one-wavelength box at dx = H/100.

@@ -1,6 +1,6 @@
 """The seed paper's study: Figure 3, Table 1 and the error-against-cost grid (issue 4).
 
-Parts (``python -m pulph.bench paper --part ...``):
+Parts (``python -m study paper --part ...``):
 
 * ``fig3``: Ek/E0 and Em/E0 over 10 periods at Re = 500, 2500 and inviscid for
   ulph-esdt h = 1.35dx, delta-plus-sph h = 1.35dx and h = 2dx, dx = H/100, 2 ranks,
@@ -15,7 +15,7 @@ Parts (``python -m pulph.bench paper --part ...``):
   period, max over whole periods of |Em/E0 - reference| and the Ek-peak phase error;
   a log-log figure with each scheme's Pareto front, a table and convergence orders.
 
-Outputs go to ``bench/results/paper/`` (PNG, CSV, Markdown, JSON), each naming the
+Outputs go to ``study/results/paper/`` (PNG, CSV, Markdown, JSON), each naming the
 commits of the runs it shows.
 """
 
@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pulph.bench.runner import RESULTS, Spec, _reference, wave_period
+from study.runner import RESULTS, Spec, _reference, wave_period
 
 INF = math.inf
 FIG3_RE = (500.0, 2500.0, INF)
@@ -307,7 +307,7 @@ def write_errorcost(res: dict[str, dict]) -> list[Path]:
 
 def _last_peak(r: dict, re: float):
     """(t/T, Ek/E0, reference Ek/E0 peak) of the run's last Ek peak, or None."""
-    from pulph.bench.metrics import ek_peaks
+    from study.metrics import ek_peaks
 
     cv = r.get("curves")
     if not cv:

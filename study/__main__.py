@@ -1,10 +1,10 @@
-"""``python -m pulph.bench paper [--part fig3|table1|errorcost]... [--budget MIN] [--force]
+"""``python -m study paper [--part fig3|table1|errorcost]... [--budget MIN] [--force]
 [--plan]``: run (or reuse) the runs of the paper's study and write its figures and tables
-under ``bench/results/paper/``. See :mod:`pulph.bench.paper`.
+under ``study/results/paper/``. See :mod:`study.paper`.
 
 The runs are taken in the order fig3, table1, errorcost (coarse cells first) while their
 estimated time fits the budget (default 60 min of new runs; 0 = no limit); the plan says
-which runs are left out. Summaries already in ``bench/results/paper/runs/`` are reused
+which runs are left out. Summaries already in ``study/results/paper/runs/`` are reused
 unless ``--force``. The figures and tables of the parts run are written from whatever
 summaries exist, and ``claims.md`` (the numbers behind the paper's four claims) from all.
 """
@@ -19,7 +19,7 @@ PARTS = ("fig3", "table1", "errorcost")
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m pulph.bench", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m study", description=__doc__.split("\n")[0])
     sub = ap.add_subparsers(dest="command", required=True)
     p = sub.add_parser("paper", help="the seed paper's Figure 3, Table 1 and error-cost grid")
     p.add_argument("--part", action="append", choices=PARTS,
@@ -32,8 +32,8 @@ def main(argv=None) -> int:
     if args.budget < 0:
         ap.error(f"--budget={args.budget} must be >= 0")
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(message)s", datefmt="%H:%M:%S")
-    from pulph.bench import paper
-    from pulph.bench.runner import RESULTS, covered, load_summary, run_plan
+    from study import paper
+    from study.runner import RESULTS, covered, load_summary, run_plan
 
     parts = args.part or list(PARTS)
     makers = {"fig3": (paper.fig3_specs, paper.write_fig3),
@@ -60,7 +60,7 @@ def main(argv=None) -> int:
     stored = {s.key: load_summary(s, everything) for s in everything}
     written += paper.write_claims({k: v for k, v in stored.items() if v} | res)
     for path in written:
-        logging.getLogger("pulph.bench").info("wrote %s", path)
+        logging.getLogger("study").info("wrote %s", path)
     return 0
 
 

@@ -1,15 +1,15 @@
 """Does ULPH-ESDT need CFL 1.0? Errors and cost at CFL 1.0, 1.25 and 1.5 (not a test).
 
-    python bench/cfl_screen.py [--dx 0.02 0.01] [--cfl 1.25 1.5] [--force]
+    python study/cfl_screen.py [--dx 0.02 0.01] [--cfl 1.25 1.5] [--force]
 
 pulph runs ULPH at CFL 1.0 (the study too, STUDY_CFL), against 1.5 for delta-plus-SPH;
 that factor is most of why a ULPH-ESDT period costs more than a delta-plus-SPH one at the
 same dx (README, Table 1). This screen shows 1.5 is safe for the standing wave (the
 default stays 1.0: the dam break blows up at 1.5, docs Part 7). This runs the error-cost cell
 (standing wave, one wavelength, 5T, 2 ranks, h = 1.35dx, Re = 2500 and inviscid) at
-larger CFL numbers through the study's runner (`pulph.bench.runner`, summaries reused
-from bench/results/paper/runs/; CFL 1.0 is the error-cost grid's own cell) and writes
-bench/results/cfl_screen.{md,json}.
+larger CFL numbers through the study's runner (`study.runner`, summaries reused
+from study/results/paper/runs/; CFL 1.0 is the error-cost grid's own cell) and writes
+study/results/cfl_screen.{md,json}.
 """
 
 from __future__ import annotations
@@ -22,9 +22,9 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
-from pulph.bench.runner import Spec, execute  # noqa: E402
+from study.runner import Spec, execute  # noqa: E402
 
-OUT = ROOT / "bench" / "results"
+OUT = ROOT / "study" / "results"
 
 
 def main(argv=None) -> int:

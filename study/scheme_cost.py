@@ -1,13 +1,13 @@
 """Wall time per step of ULPH-ESDT at h = 1.35dx against delta-plus-SPH at h = 2dx (not a test).
 
-    python bench/scheme_cost.py [--steps 200] [--repeats 3] [--ranks 2] [--lattice square]
+    python study/scheme_cost.py [--steps 200] [--repeats 3] [--ranks 2] [--lattice square]
 
 Issue 3's benchmark (the paper reports a ratio of 0.87 for 100 and 1000 steps). Each
 configuration runs the standing wave at dx = H/100 for ``--steps`` steps, ``--repeats``
 times, interleaved so that machine load hits all of them alike; the stepping wall time
 (JIT compilation excluded) comes from diagnostics.h5 and the median is reported, with the
 cost per simulated wave period (steps per period differ with h and the CFL number).
-Results: bench/results/scheme_cost_n<ranks>.{json,md}.
+Results: study/results/scheme_cost_n<ranks>.{json,md}.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "bench"))
+sys.path.insert(0, str(ROOT / "study"))
 from standing_wave import git_commit  # noqa: E402
 from throughput import once  # noqa: E402
 
@@ -57,7 +57,7 @@ def main():
                      "ms_per_step": 1e3 * med / args.steps,
                      "s_per_period": med / args.steps * steps_per_t})
     base = rows[1]
-    out = ROOT / "bench" / "results" / f"scheme_cost_n{args.ranks}"
+    out = ROOT / "study" / "results" / f"scheme_cost_n{args.ranks}"
     data = {"commit": git_commit(), "ranks": args.ranks, "lattice": args.lattice,
             "cpu_count": os.cpu_count(), "rows": rows}
     out.with_suffix(".json").write_text(json.dumps(data, indent=1))

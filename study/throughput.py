@@ -1,10 +1,10 @@
 """Wall time per step and particle-steps per second on 1 and 2 ranks (not a test).
 
-    python bench/throughput.py [--steps 200] [--repeats 3] [--scheme delta-plus-sph]
+    python study/throughput.py [--steps 200] [--repeats 3] [--scheme delta-plus-sph]
 
 For each (ranks, h/dx) it runs the standing wave at dx = H/100 for ``--steps`` steps,
 ``--repeats`` times, reads the stepping wall time from diagnostics.h5 (JIT compilation
-excluded) and reports the median. Results go to bench/results/throughput_<scheme>.{json,md}.
+excluded) and reports the median. Results go to study/results/throughput_<scheme>.{json,md}.
 Run it on a quiet machine: the numbers are only comparable within one invocation.
 """
 
@@ -22,7 +22,7 @@ from pathlib import Path
 import h5py
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "bench"))
+sys.path.insert(0, str(ROOT / "study"))
 from standing_wave import git_commit  # noqa: E402
 
 
@@ -62,7 +62,7 @@ def main():
                          "ms_per_step": 1e3 * med / args.steps,
                          "particle_steps_per_s": n * args.steps / med})
             print(json.dumps(rows[-1]), flush=True)
-    out = ROOT / "bench" / "results" / f"throughput_{args.scheme}"
+    out = ROOT / "study" / "results" / f"throughput_{args.scheme}"
     out.parent.mkdir(parents=True, exist_ok=True)
     data = {"commit": git_commit(), "cpu_count": os.cpu_count(), "rows": rows}
     out.with_suffix(".json").write_text(json.dumps(data, indent=1))

@@ -4,7 +4,7 @@ A :class:`Spec` names one run (scheme, h/dx, dx, Re, periods, length, ranks, ste
 :func:`execute` runs it as ``mpirun -n RANKS python -m pulph standing_wave ...`` (the
 launcher is ``$PULPH_BENCH_LAUNCHER`` when set, e.g. ``srun``) into
 ``runs/bench/paper/<key>/`` (not in git) and writes its summary, with the commit that
-produced it, to ``bench/results/paper/runs/<key>.json`` (in git; small). A summary that
+produced it, to ``study/results/paper/runs/<key>.json`` (in git; small). A summary that
 exists is reused unless ``force``; so is a longer run of the same configuration (a 5T
 cell reads the first 5 periods of a 10T run). A run that goes unstable keeps its
 diagnostics; its summary says when it stopped.
@@ -27,15 +27,15 @@ from pathlib import Path
 
 import numpy as np
 
-from pulph.bench.metrics import energy_error, peak_error, phase_error
+from study.metrics import energy_error, peak_error, phase_error
 
-ROOT = Path(__file__).resolve().parents[2]
-RESULTS = ROOT / "bench" / "results" / "paper"
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "study" / "results" / "paper"
 SUMMARIES = RESULTS / "runs"
 RUNS = ROOT / "runs" / "bench" / "paper"
 G, H = 9.81, 1.0
 
-log = logging.getLogger("pulph.bench")
+log = logging.getLogger("study")
 
 # wall seconds per particle-step on 2 ranks of this machine at h = 1.35dx (the Figure 3
 # runs, session 6), scaled by (h/dx)^2 for the neighbour count; only for ETAs
