@@ -5,10 +5,11 @@
 
 Each scene runs ``--steps`` steps on ``--ranks`` ranks with the code of the ``--before``
 checkout (its ``pulph`` first on PYTHONPATH) and with this checkout's, alternating
-before/after in every repeat so that machine load hits both alike. The stepping wall time
-(JIT compilation excluded) is read from diagnostics.h5 (``wall_time``); medians are
-reported, with the after/before ratio. A first, untimed pass compiles both versions.
-Results: study/results/redesign_timing.{json,md}.
+before/after in every repeat so that machine load hits both alike. Each step is timed on
+its own (study/step_timer.py: between barriers, after 10 untimed steps; compilation
+excluded); a run gives its median step, and the table the median over the repeats, with
+the after/before ratio and each side's fastest run. Results:
+study/results/redesign_timing.{json,md}.
 """
 
 from __future__ import annotations
@@ -19,20 +20,16 @@ import os
 import statistics
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
 
-import h5py
-
 ROOT = Path(__file__).resolve().parents[1]
-SCENES = {
+SCENES = {  # the standing wave at dx = H/100, L = 2 m; the tank at its defaults
     "standing wave, inviscid, ULPH-ESDT 1.35dx": [
-        "standing_wave", "--set", "scheme=ulph-esdt", "--set", "h_dx=1.35"],
+        "standing_wave", "scheme=ulph-esdt", "h_dx=1.35"],
     "standing wave, Re = 2500, ULPH-ESDT 1.35dx": [
-        "standing_wave", "--set", "scheme=ulph-esdt", "--set", "h_dx=1.35",
-        "--set", "re=2500"],
+        "standing_wave", "scheme=ulph-esdt", "h_dx=1.35", "re=2500"],
     "standing wave, inviscid, delta-plus-SPH 2dx": [
-        "standing_wave", "--set", "scheme=delta-plus-sph", "--set", "h_dx=2"],
+        "standing_wave", "scheme=delta-plus-sph", "h_dx=2"],
     "hydrostatic tank, delta-plus-SPH 2dx": ["hydrostatic_tank"],
 }
 
@@ -43,18 +40,16 @@ def git_commit(path: Path) -> str:
     return out.stdout.strip() or "unknown"
 
 
-def once(tree: Path, args, steps, ranks) -> float:
-    """Stepping wall seconds of one run with the pulph of ``tree``."""
+def once(tree: Path, args, steps, ranks) -> dict:
+    """{"median", "min"} ms/step of one run with the pulph of ``tree``."""
     env = dict(os.environ, PYTHONPATH=str(tree), OMPI_ALLOW_RUN_AS_ROOT="1",
                OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMPI_MCA_rmaps_base_oversubscribe="1")
-    with tempfile.TemporaryDirectory() as out:
-        cmd = ["mpirun", "-n", str(ranks), "-x", "PYTHONPATH", sys.executable, "-m", "pulph",
-               *args, "--steps", str(steps), "--out", out, "--checkpoint", "0"]
-        res = subprocess.run(cmd, cwd=tree, env=env, capture_output=True, text=True)
-        if res.returncode != 0:
-            raise SystemExit(f"{' '.join(cmd)} failed:\n{res.stderr[-2000:]}")
-        with h5py.File(Path(out) / "diagnostics.h5") as f:
-            return float(f["wall_time"][-1])
+    cmd = ["mpirun", "-n", str(ranks), "-x", "PYTHONPATH", sys.executable,
+           str(ROOT / "study" / "step_timer.py"), str(steps), *args]
+    res = subprocess.run(cmd, cwd=tree, env=env, capture_output=True, text=True)
+    if res.returncode != 0:
+        raise SystemExit(f"{' '.join(cmd)} failed:\n{res.stderr[-2000:]}")
+    return json.loads(res.stdout.strip().splitlines()[-1])
 
 
 def main():
@@ -68,28 +63,31 @@ def main():
     commits = {k: git_commit(v) for k, v in trees.items()}
     for scene in SCENES.values():  # compile (and cache) both versions, untimed
         for tree in trees.values():
-            once(tree, scene, 2, a.ranks)
-    walls = {s: {"before": [], "after": []} for s in SCENES}
+            once(tree, scene, 1, a.ranks)
+    runs = {s: {"before": [], "after": []} for s in SCENES}
     for r in range(a.repeats):
         for s, scene in SCENES.items():
             for which in (("before", "after") if r % 2 == 0 else ("after", "before")):
-                w = once(trees[which], scene, a.steps, a.ranks)
-                walls[s][which].append(1e3 * w / a.steps)
-                print(f"{s}: {which} {walls[s][which][-1]:.1f} ms/step", flush=True)
+                runs[s][which].append(once(trees[which], scene, a.steps, a.ranks))
+                print(f"{s}: {which} {runs[s][which][-1]}", flush=True)
     rows = []
     for s in SCENES:
-        b, f = (statistics.median(walls[s][k]) for k in ("before", "after"))
+        b, f = (statistics.median(x["median"] for x in runs[s][k])
+                for k in ("before", "after"))
+        bmin, fmin = (min(x["min"] for x in runs[s][k]) for k in ("before", "after"))
         rows.append({"scene": s, "before_ms": b, "after_ms": f, "ratio": f / b,
-                     "before_runs": walls[s]["before"], "after_runs": walls[s]["after"]})
+                     "before_min_ms": bmin, "after_min_ms": fmin, "runs": runs[s]})
     data = {"commits": commits, "steps": a.steps, "repeats": a.repeats, "ranks": a.ranks,
             "rows": rows}
     out = ROOT / "study" / "results" / "redesign_timing"
     out.with_suffix(".json").write_text(json.dumps(data, indent=1) + "\n")
-    lines = [f"ms/step, {a.ranks} ranks, {a.steps} steps, median of {a.repeats} interleaved "
-             f"runs; before = {commits['before']}, after = {commits['after']}", "",
+    lines = [f"ms/step, {a.ranks} ranks: the median step of {a.steps}, median over "
+             f"{a.repeats} interleaved runs (fastest step in brackets); before = "
+             f"{commits['before']}, after = {commits['after']}", "",
              "| scene | before | after | after / before |", "|---|---|---|---|"]
-    lines += [f"| {r['scene']} | {r['before_ms']:.1f} | {r['after_ms']:.1f} | "
-              f"{r['ratio']:.3f} |" for r in rows]
+    lines += [f"| {r['scene']} | {r['before_ms']:.1f} ({r['before_min_ms']:.1f}) | "
+              f"{r['after_ms']:.1f} ({r['after_min_ms']:.1f}) | {r['ratio']:.3f} |"
+              for r in rows]
     out.with_suffix(".md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 
