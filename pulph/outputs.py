@@ -41,20 +41,23 @@ class Schedule:
     sim_time: float = 0.0
     wall: float = 0.0
     last_wall: float = 0.0  # time.monotonic() of the last output
-    last_t: float = 0.0  # simulated time of the last output [s]
 
     def due(self, step: int, t: float, dt: float) -> bool:
-        """By steps or simulated time (the same on every rank). The wall-clock part is
-        :meth:`wall_due`, a rank-local view the caller must agree on collectively."""
+        """By steps, or at the step nearest to each multiple of ``sim_time`` (the same on
+        every rank). The wall-clock part is :meth:`wall_due`, a rank-local view the caller
+        must agree on collectively."""
         if self.steps and step % self.steps == 0:
             return True
-        return bool(self.sim_time) and t - self.last_t >= self.sim_time - 0.5 * dt
+        if not self.sim_time:
+            return False
+        return (math.floor((t + 0.5 * dt) / self.sim_time)
+                > math.floor((t - 0.5 * dt) / self.sim_time))
 
     def wall_due(self) -> bool:
         return self.wall > 0 and time.monotonic() - self.last_wall > self.wall
 
-    def done(self, t: float) -> None:
-        self.last_wall, self.last_t = time.monotonic(), t
+    def done(self) -> None:
+        self.last_wall = time.monotonic()
 
 
 class Outputs:
@@ -126,7 +129,7 @@ class Outputs:
 
     def checkpoint(self, sim):
         """``checkpoint.h5``, atomically replacing the last one."""
-        self.checkpoints.done(sim.t)
+        self.checkpoints.done()
         if self.out_dir is None:
             return
         write_snapshot(self.out_dir / restart.CHECKPOINT, sim.comm, self.state_fields(sim),
@@ -136,7 +139,7 @@ class Outputs:
     # ---------------------------------------------------------------- schedule
     def start(self, sim):
         """The outputs of the initial state (of a new run)."""
-        self.checkpoints.done(sim.t)
+        self.checkpoints.done()
         if sim.step_count == 0:
             self.sample(sim)
             if self.snapshot_every.steps or self.out_dir is not None:

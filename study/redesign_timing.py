@@ -31,6 +31,10 @@ SCENES = {  # the standing wave at dx = H/100, L = 2 m; the tank at its defaults
     "standing wave, inviscid, delta-plus-SPH 2dx": [
         "standing_wave", "scheme=delta-plus-sph", "h_dx=2"],
     "hydrostatic tank, delta-plus-SPH 2dx": ["hydrostatic_tank"],
+    # terms off: the loops of the new code leave them out at compile time, the old one
+    # computed the density gradient and the shifting sums and multiplied them by zero
+    "standing wave, inviscid, delta-plus-SPH 2dx, delta=0, shifting=0": [
+        "standing_wave", "scheme=delta-plus-sph", "h_dx=2", "+delta=0", "+shifting=0"],
 }
 
 

@@ -1,6 +1,8 @@
 """Per-step wall times of one scene, for study/redesign_timing.py (run under mpirun).
 
-    mpirun -n 2 python study/step_timer.py STEPS CASE [KEY=VALUE ...]
+    mpirun -n 2 python study/step_timer.py STEPS CASE [KEY=VALUE ...] [+KEY=VALUE ...]
+
+(KEY=VALUE: a case parameter; +KEY=VALUE: a scheme option, as --scheme KEY=VALUE.)
 
 Uses whichever ``pulph`` is first on PYTHONPATH (so it times an older checkout as well):
 builds the case, compiles, takes 10 untimed steps, then times STEPS steps one by one
@@ -21,10 +23,12 @@ from pulph.warmup import warm_up
 
 
 def main():
-    steps, name, sets = int(sys.argv[1]), sys.argv[2], sys.argv[3:]
+    steps, name, rest = int(sys.argv[1]), sys.argv[2], sys.argv[3:]
+    sets = [a for a in rest if not a.startswith("+")]
+    scheme = [a[1:] for a in rest if a.startswith("+")]
     comm = MPI.COMM_WORLD
     warm_up(comm)
-    sim = Simulation(build_case(name, sets), comm, None)
+    sim = Simulation(build_case(name, sets, scheme), comm, None)
     for _ in range(10):
         sim.step()
     times = []

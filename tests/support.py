@@ -84,15 +84,15 @@ def ulph_prepare(n, pos, vel, rho, mass, start, index, h, *, minv, full, cls, gr
 
 def ulph_rates(n, pos, vel, rho, mass, start, index, h, *, minv, mdiag, cls, du=None,
                gradrho=None, gradu=None, rho_src=None, c0=20.0, rho0=1000.0, delta=0.0,
-               mu=0.0, viscous=1, esdt=True, diag_div=False, shifting=False, u_div_du=True,
+               mu=0.0, viscous="mc", esdt=True, diag_div=False, shifting=False, u_div_du=True,
                sum_form=False, delta_u=0.0, mass_flux=False):
     """ULPH rates: (drho/dt float64[n], acc float64[n, 2] without g, dm/dt float64[n]).
-    viscous: 1 Monaghan-Cleary, 2 Laplacian (on when mu > 0)."""
+    viscous: "mc" or "laplacian" (on when mu > 0)."""
     from pulph.physics import ulph
 
     m = len(pos)
     z2 = np.zeros((m, 2))
-    terms = ulph.RatesTerms(viscous=viscous if mu > 0 else 0, diffusion=delta > 0,
+    terms = ulph.RatesTerms(viscous=viscous if mu > 0 else "none", diffusion=delta > 0,
                             shifting=bool(shifting), u_div_du=bool(u_div_du),
                             sum_form=bool(sum_form), diag_div=bool(diag_div), esdt=bool(esdt),
                             velocity_diffusion=delta_u > 0, mass_flux=bool(mass_flux))

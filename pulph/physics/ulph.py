@@ -315,7 +315,7 @@ def prepare_loop(terms: PrepareTerms):
 # particle a row stands for: on a ghost its source's, without the hydrostatic correction;
 # read by the mass flux, whose pair through a mirror wall is then exactly antisymmetric)
 RatesIn = namedtuple("RatesIn", "du gradrho gradu cls rho_src")
-# viscous : 0 none, 1 Monaghan-Cleary with the ULPH weight, 2 ULPH Laplacian;
+# viscous : "none", "mc" (Monaghan-Cleary with the ULPH weight) or "laplacian" (ULPH);
 # diffusion : density diffusion (delta > 0); shifting : the shift terms of Eq. 8;
 # u_div_du : -u_i <div du>_i; sum_form : Eq. 9's fluxes in the printed sum form (else the
 # difference form); diag_div : 2/tr(M) I in div u and div du; esdt : the ESDT pair matrix;
@@ -332,8 +332,10 @@ RatesOut = namedtuple("RatesOut", "drho_dt acc dm_dt")
 @functools.cache
 def rates_loop(terms: RatesTerms):
     """The rates loop compiled for ``terms``."""
-    VISC_MC = terms.viscous == 1
-    VISC_LAP = terms.viscous == 2
+    if terms.viscous not in ("none", "mc", "laplacian"):
+        raise ValueError(f"unknown viscous form {terms.viscous!r}")
+    VISC_MC = terms.viscous == "mc"
+    VISC_LAP = terms.viscous == "laplacian"
     DIFFUSION = bool(terms.diffusion)
     SHIFTING = bool(terms.shifting)
     U_DIV_DU = bool(terms.u_div_du)

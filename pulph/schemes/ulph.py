@@ -66,8 +66,8 @@ class UlphEsdt(Scheme):
                                         gradu=o.delta_u > 0, shifting=o.shifting,
                                         vicinity_chi=o.vicinity_shift == "chi")
         self.prepare_loop = ulph.prepare_loop(self.pterms)
-        visc = 0 if self.mu <= 0 else 1 + VISCOUS_FORMS.index(o.viscous)
-        self.rterms = ulph.RatesTerms(viscous=visc, diffusion=o.delta > 0,
+        self.rterms = ulph.RatesTerms(viscous=o.viscous if self.mu > 0 else "none",
+                                      diffusion=o.delta > 0,
                                       shifting=o.shifting, u_div_du=o.u_div_du,
                                       sum_form=o.shift_flux == "sum", diag_div=o.diag_div,
                                       esdt=self.esdt, velocity_diffusion=o.delta_u > 0,
@@ -75,7 +75,8 @@ class UlphEsdt(Scheme):
         self.rates_loop = ulph.rates_loop(self.rterms)
         self.coefs = ulph.RatesCoefs(float(s.c0), float(s.rho0), float(o.delta),
                                      float(self.mu), float(o.delta_u))
-        self._no_dmass = np.zeros(1)
+        self._no_dmass = np.zeros(1)  # placeholders the variant does not touch
+        self._no_gradu = np.zeros((1, 4))
 
     def fields(self):
         out = [*super().fields(),
@@ -84,9 +85,10 @@ class UlphEsdt(Scheme):
                Field("mdiag", fill=1.0, doc="mean diagonal of M [m^2]"),
                Field("gradrho", (2,), doc="<grad rho> [kg/m^4]"),
                Field("du", (2,), doc="shifting velocity [m/s]"),
-               Field("gradu", (4,), doc="<grad u> (du/dx, du/dy, dv/dx, dv/dy) [1/s]"),
                Field("esdt_row", (), np.int8, 0 if self.scene.free_surface else 1,
                      doc="1 where the ESDT branch of Eq. 6 applies")]
+        if self.options.delta_u > 0:
+            out.append(Field("gradu", (4,), doc="<grad u> (du/dx, du/dy, dv/dx, dv/dy) [1/s]"))
         if self.evolves_mass:
             out.append(Field("rho_src", fill=1.0, doc="density of the row's particle"))
         return out
@@ -132,6 +134,10 @@ class UlphEsdt(Scheme):
         loc = nb.loc
         ulph.esdt_rows(nb.pairs, loc.pos, loc.cls, loc.esdt_row)
 
+    def _gradu(self, loc):
+        """<grad u> where the velocity diffusion reads it, else a placeholder."""
+        return loc.gradu if self.pterms.gradu else self._no_gradu
+
     def _matrices(self, loc):
         return ulph.Matrices(loc.minv, loc.minv_full, loc.mdiag)
 
@@ -146,7 +152,8 @@ class UlphEsdt(Scheme):
                               float(self.options.shift_cap))
         self.prepare_loop(nb.pairs, loc.particles(), self._matrices(loc),
                           ulph.Surface(loc.cls, loc.dist_free, loc.esdt_row),
-                          self.chi_tab, c, ulph.PrepareOut(loc.gradrho, loc.du, loc.gradu))
+                          self.chi_tab, c, ulph.PrepareOut(loc.gradrho, loc.du,
+                                                           self._gradu(loc)))
 
     def _rates(self, nb):
         loc, n = nb.loc, nb.loc.n_own
@@ -154,7 +161,7 @@ class UlphEsdt(Scheme):
         self.acc = np.empty((n, 2))
         self.dmass = np.zeros(n) if self.evolves_mass else self._no_dmass
         rho_src = loc.rho_src if self.evolves_mass else loc.rho
-        f = ulph.RatesIn(loc.du, loc.gradrho, loc.gradu, loc.cls, rho_src)
+        f = ulph.RatesIn(loc.du, loc.gradrho, self._gradu(loc), loc.cls, rho_src)
         self.rates_loop(nb.pairs, loc.particles(), self._matrices(loc), f, self.coefs,
                         ulph.RatesOut(self.drho, self.acc, self.dmass))
 
