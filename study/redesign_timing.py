@@ -62,20 +62,23 @@ def main():
     ap.add_argument("--steps", type=int, default=200)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--ranks", type=int, default=2)
+    ap.add_argument("--only", default="", help="scenes whose name contains this")
+    ap.add_argument("--tag", default="", help="suffix of the result files")
     a = ap.parse_args()
+    scenes = {k: v for k, v in SCENES.items() if a.only in k}
     trees = {"before": a.before.resolve(), "after": ROOT}
     commits = {k: git_commit(v) for k, v in trees.items()}
-    for scene in SCENES.values():  # compile (and cache) both versions, untimed
+    for scene in scenes.values():  # compile (and cache) both versions, untimed
         for tree in trees.values():
             once(tree, scene, 1, a.ranks)
-    runs = {s: {"before": [], "after": []} for s in SCENES}
+    runs = {s: {"before": [], "after": []} for s in scenes}
     for r in range(a.repeats):
-        for s, scene in SCENES.items():
+        for s, scene in scenes.items():
             for which in (("before", "after") if r % 2 == 0 else ("after", "before")):
                 runs[s][which].append(once(trees[which], scene, a.steps, a.ranks))
                 print(f"{s}: {which} {runs[s][which][-1]}", flush=True)
     rows = []
-    for s in SCENES:
+    for s in scenes:
         b, f = (statistics.median(x["median"] for x in runs[s][k])
                 for k in ("before", "after"))
         bmin, fmin = (min(x["min"] for x in runs[s][k]) for k in ("before", "after"))
@@ -83,7 +86,7 @@ def main():
                      "before_min_ms": bmin, "after_min_ms": fmin, "runs": runs[s]})
     data = {"commits": commits, "steps": a.steps, "repeats": a.repeats, "ranks": a.ranks,
             "rows": rows}
-    out = ROOT / "study" / "results" / "redesign_timing"
+    out = ROOT / "study" / "results" / ("redesign_timing" + (f"_{a.tag}" if a.tag else ""))
     out.with_suffix(".json").write_text(json.dumps(data, indent=1) + "\n")
     lines = [f"ms/step, {a.ranks} ranks: the median step of {a.steps}, median over "
              f"{a.repeats} interleaved runs (fastest step in brackets); before = "

@@ -43,10 +43,11 @@ class DeltaPlusSPH(Scheme):
     def stage_plan(self):
         t = self.terms
         what = ", ".join(w for w, on in (("L-corrected grad rho", t.diffusion),
-                                         ("shifting du", t.shifting)) if on) or "nothing"
+                                         ("shifting du", t.shifting)) if on)
         read = [(f, rule) for f, rule, on in (("gradrho", "density_gradient", t.diffusion),
                                               ("du", "vector", t.shifting)) if on]
-        plan = [Loop("prepare", what, self._prepare)]
+        # with neither the diffusion nor the shifting, prepare computes nothing
+        plan = [Loop("prepare", what, self._prepare)] if read else []
         if read:
             plan.append(Exchange(tuple(read), "the rates read the neighbours' values"))
         terms = ", ".join(w for w, on in (("diffusion", t.diffusion), ("viscous", t.viscous),

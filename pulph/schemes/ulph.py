@@ -118,11 +118,12 @@ class UlphEsdt(Scheme):
         read = [(f, rule) for f, rule, on in (("gradrho", "density_gradient", p.gradrho),
                                               ("du", "vector", p.shifting),
                                               ("gradu", "velocity_gradient", p.gradu)) if on]
-        plan = [Loop("prepare", what or "nothing", self._prepare)]
+        # with no diffusion, shifting or velocity diffusion, prepare computes nothing
+        plan = [Loop("prepare", what, self._prepare)] if read else []
         if read:
             plan.append(Exchange(tuple(read), "the rates read the neighbours' values"))
         terms = ", ".join(w for w, on in (
-            ("diffusion", r.diffusion), ("viscous " + self.options.viscous, r.viscous),
+            ("diffusion", r.diffusion), ("viscous " + self.options.viscous, r.viscous != "none"),
             ("shift terms", r.shifting), ("velocity diffusion", r.velocity_diffusion),
             ("mass flux", r.mass_flux)) if on)
         plan.append(Loop("rates", "continuity, momentum" + (", " + terms if terms else ""),
