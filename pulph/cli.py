@@ -37,6 +37,9 @@ def parser() -> argparse.ArgumentParser:
                    "(repeatable; --schemes lists them)")
     p.add_argument("--schemes", action="store_true", help="list the scheme options and exit")
     p.add_argument("--out", type=Path, help="output folder (default runs/CASE-TIMESTAMP)")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace an earlier run's files in --out (without it such a folder "
+                   "is refused)")
     p.add_argument("--steps", type=int, help="run this many steps instead of to t_end")
     p.add_argument("--dry-run", action="store_true", help="build, decompose, print the plan")
     p.add_argument("--resume", type=Path, metavar="DIR",
@@ -104,7 +107,7 @@ def main(argv=None) -> int:
             raise ConfigError(f"--checkpoint={args.checkpoint} must be >= 0 minutes")
         if args.resume is not None:
             given = [f for f, on in (("CASE", args.case), ("--scheme", args.scheme_sets),
-                                     ("--out", args.out),
+                                     ("--out", args.out), ("--overwrite", args.overwrite),
                                      ("--dry-run", args.dry_run), ("--params", args.params))
                      if on]
             if given:
@@ -135,7 +138,8 @@ def main(argv=None) -> int:
             stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
             out = Path("runs") / f"{case.name}-{stamp}"
             out = Path(comm.bcast(str(out), root=0))
-        return run(case, comm, out, args.steps, checkpoint_minutes=args.checkpoint)
+        return run(case, comm, out, args.steps, checkpoint_minutes=args.checkpoint,
+                   overwrite=args.overwrite)
     except ConfigError as e:
         if rank == 0:
             sys.stderr.write(f"pulph: error: {e}\n")

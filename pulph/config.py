@@ -112,9 +112,16 @@ def resolve(params_cls, overrides: list[str] | dict[str, Any]):
 
 
 def split_pairs(pairs: list[str]):
-    """(key, value) for each KEY=VALUE string, stripped; ConfigError on a missing '='."""
+    """(key, value) for each KEY=VALUE string, stripped; ConfigError on a missing '=' or a
+    key given twice (the command line would otherwise keep one of them silently)."""
+    seen = {}
     for item in pairs:
         if "=" not in item:
             raise ConfigError(f"expected KEY=VALUE, got {item!r}")
         key, value = item.split("=", 1)
-        yield key.strip(), value.strip()
+        key, value = key.strip(), value.strip()
+        if key in seen:
+            raise ConfigError(f"{key} is given twice ({key}={seen[key]} and {key}={value}); "
+                              "give it once")
+        seen[key] = value
+        yield key, value

@@ -78,25 +78,26 @@ class Outputs:
     # ------------------------------------------------------------------ measures
     @staticmethod
     def measure(sim):
-        """Global (Ek, Ep, Ec) [J/m] float64[3] and the surface height Y [m]
-        float64[probes] at the elevation probes, in one Allreduce. Collective."""
+        """Global (Ek, Ep, Ec) [J/m] float64[3], particle count, total mass [kg/m] and the
+        surface height Y [m] float64[probes] at the elevation probes, in one Allreduce.
+        Collective."""
         case = sim.case
         parts = [local_energies(sim.mass, sim.vel, sim.pos, sim.rho, sim.gravity, case.rho0,
-                                case.c0)]
+                                case.c0), [float(len(sim.ids)), float(np.sum(sim.mass))]]
         if len(sim.probes):
             period = sim.slabs.length if sim.slabs.periodic else 0.0
             parts.append(local_surface_sums(sim.pos, sim.cls_own, sim.probes, 2.0 * sim.h,
                                             period))
         out = sum_over_ranks(sim.comm, np.concatenate(parts))
-        return out[:3], surface_height(out[3:])
+        return out[:3], int(round(out[3])), float(out[4]), surface_height(out[5:])
 
     def sample(self, sim):
         """One diagnostics row."""
-        (ek, ep, ec), y = self.measure(sim)
+        (ek, ep, ec), count, mass, y = self.measure(sim)
         em = ek + (ep - sim.e0[1]) + (ec - sim.e0[2])
         self.diag.append(time=sim.t, kinetic_energy=ek, potential_energy=ep,
                          compressible_energy=ec, mechanical_energy=em,
-                         n_particles=sim.n_total, wall_time=sim.wall,
+                         n_particles=count, total_mass=mass, wall_time=sim.wall,
                          elevation=y - sim.y0)
 
     # -------------------------------------------------------------- state files

@@ -53,19 +53,6 @@ def _stop_on_signals(sim):
             signal.signal(s, h)
 
 
-def _clear_earlier_run(out: Path) -> None:
-    """A new run in a folder owns it: the diagnostics are rewritten anyway, and snapshots or
-    a checkpoint left by an earlier run would otherwise be taken by --resume (or by
-    ParaView) for this one's. Rank 0 only."""
-    from pulph.io.restart import CHECKPOINT
-
-    old = [*out.glob("snapshot_*.h5"), *out.glob(CHECKPOINT), *out.glob("*.h5.tmp")]
-    if old:
-        log.warning("%s held %d state files of an earlier run: removed", out, len(old))
-        for p in old:
-            p.unlink()
-
-
 def resume_case(comm, run_dir: Path, sets=()):
     """The case of a run folder and the state file to resume it from. Collective.
 
@@ -159,18 +146,29 @@ def summary_lines(sim) -> list[str]:
 
 
 def run(case: Case, comm, out: Path, steps: int | None, resume_from: Path | None = None,
-        checkpoint_minutes: float = 0.0) -> int:
+        checkpoint_minutes: float = 0.0, overwrite: bool = False) -> int:
     """A whole run into ``out``; exit status 0 (done), 3 (unstable) or 4 (stopped by a
-    signal, with a checkpoint to resume from). Collective."""
-    from pulph.simulation import Stopped, Unstable
+    signal, with a checkpoint to resume from). Collective.
+
+    Nothing is written before the case is built and the decomposition checked; then the
+    folder is claimed (pulph/io/folder.py: a lock, and an earlier run's state is kept
+    unless ``overwrite``)."""
+    from pulph.io.folder import claim, release
 
     threads = configure_threads(comm)
-    if comm.Get_rank() == 0:
-        out.mkdir(parents=True, exist_ok=True)
-        if resume_from is None:
-            _clear_earlier_run(out)
-    comm.Barrier()
     sim = _make(case, comm, out)
+    claim(out, comm, resume=resume_from is not None, overwrite=overwrite)
+    try:
+        return _run_claimed(sim, out, steps, resume_from, checkpoint_minutes, threads)
+    finally:
+        release(out, comm)
+
+
+def _run_claimed(sim, out, steps, resume_from, checkpoint_minutes, threads) -> int:
+    """The run in a claimed folder: restore, plan, steps, summary. Collective."""
+    from pulph.simulation import Stopped, Unstable
+
+    case, comm = sim.case, sim.comm
     if resume_from is not None:
         sim.restore(resume_from)
     sim.outputs.checkpoints.wall = 60.0 * checkpoint_minutes

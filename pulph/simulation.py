@@ -20,6 +20,7 @@ import numpy as np
 from mpi4py import MPI
 
 from pulph.case import Case
+from pulph.config import ConfigError
 from pulph.geometry import DIM
 from pulph.initial import balanced_slab_bounds, own_particles
 from pulph.integrator import RK4
@@ -73,6 +74,9 @@ class Simulation:
                            self.radius)
         self.set_state(*own_particles(case, self.bounds, self.rank))
         self.n_total = total(comm, len(self.ids))
+        if self.n_total == 0:
+            raise ConfigError(f"case {case.name}: its fluid(x, y) selects no point of the "
+                              f"lattice (dx={case.dx:g} m in the box {case.lo} to {case.hi})")
         # a free surface wherever the fluid has one: an open side, or a box it does not fill
         nx, ny = case.lattice_shape()
         self.has_free_surface = choice.free_surface and (box.has_open_side()
@@ -93,7 +97,7 @@ class Simulation:
             self._begin_step()
             self.nb.refresh_state(self.pos, self.vel, self.rho)
             self._classify()
-        self.e0, self.y0 = Outputs.measure(self)  # (Ek, Ep, Ec), probe heights at t = 0
+        self.e0, _, _, self.y0 = Outputs.measure(self)  # (Ek, Ep, Ec), probes at t = 0
         cfg = {"case": case.name, "source": case.source,
                "params": asdict(case.params) if case.params else {},
                "scheme": choice.asdict(), "c0": case.c0, "rho0": case.rho0, "nu": case.nu,

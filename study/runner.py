@@ -242,7 +242,7 @@ def execute(spec: Spec, force: bool = False) -> dict:
     out = RUNS / spec.key
     out.mkdir(parents=True, exist_ok=True)
     cmd = [*launcher(), "-n", str(spec.ranks), sys.executable, "-m", "pulph", *spec.args(),
-           "--out", str(out)]
+           "--out", str(out), "--overwrite"]
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     commit = git_commit()
     t0 = time.monotonic()

@@ -68,7 +68,8 @@ def run_one(label, re, periods, h_dx, ranks, scheme, dx, force, lattice="square"
         cmd = ["mpirun", "--oversubscribe", "-n", str(ranks), sys.executable, "-m", "pulph",
                "standing_wave", "--set", f"re={re}", "--set", f"periods={periods}",
                "--set", f"h_dx={h_dx}", "--set", f"scheme={scheme}", "--set", f"dx={dx}",
-               "--set", f"lattice={lattice}", "--set", "snapshots=0", "--out", str(out)]
+               "--set", f"lattice={lattice}", "--set", "snapshots=0", "--out", str(out),
+               "--overwrite"]
         log.info("running %s", " ".join(cmd[4:]))
         env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
         res = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True)

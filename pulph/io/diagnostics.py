@@ -37,7 +37,9 @@ COLUMNS = {
     "potential_energy": ("J/m", "sum m g y"),
     "compressible_energy": ("J/m", "sum m c0^2 [ln(rho/rho0) + rho0/rho - 1]"),
     "mechanical_energy": ("J/m", "Ek + (Ep - Ep(0)) + (Ec - Ec(0))"),
-    "n_particles": ("1", "total number of fluid particles"),
+    "n_particles": ("1", "number of particles, counted over the ranks at each sample"),
+    "total_mass": ("kg/m", "sum m over the ranks at each sample (it changes only by "
+                   "round-off, also with the ULPH mass flux)"),
     "wall_time": ("s", "cumulative wall time spent stepping, JIT compilation excluded"),
 }
 

@@ -43,6 +43,11 @@ def run(args, ranks=None, timeout=30):
         (["--resume", "/nonexistent/run"], 2, "run folder /nonexistent/run does not exist"),
         (["standing_wave", "--resume", "runs/x"], None, "drop CASE"),
         (["standing_wave", "--checkpoint", "-1"], None, "--checkpoint=-1.0 must be >= 0"),
+        (["standing_wave", "--set", "dx=0.05", "--set", "dx=0.04"], None,
+         "dx is given twice (dx=0.05 and dx=0.04); give it once"),
+        (["standing_wave", "--scheme", "delta=0", "--scheme", "delta=0.1"], None,
+         "delta is given twice"),
+        ([str(ROOT / "tests" / "data" / "no_fluid.py")], 2, "selects no point of the lattice"),
     ],
 )
 def test_bad_input_fails_fast_with_one_line(args, ranks, needle):

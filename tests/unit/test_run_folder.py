@@ -1,0 +1,61 @@
+"""The output folder (issue 14, findings 1 and 2): nothing of an earlier run is deleted
+before the command is validated, or at all without --overwrite; one run at a time holds a
+folder; a bad --out is one line, exit 2."""
+
+import json
+import os
+import socket
+
+from tests.unit.test_cli import run
+
+SMALL = ["standing_wave", "--set", "dx=0.05", "--set", "length=1", "--steps", "3"]
+
+
+def _state(out):
+    """name -> bytes of the run's files (the lock excluded)."""
+    return {p.name: p.read_bytes() for p in sorted(out.iterdir()) if p.name != ".pulph.lock"}
+
+
+def _one_error_line(res):
+    lines = [ln for ln in res.stderr.splitlines() if ln.startswith("pulph: error")]
+    assert res.returncode == 2 and len(lines) == 1, res.stderr
+    return lines[0]
+
+
+def test_an_earlier_run_is_kept_unless_overwrite(tmp_path):
+    out = tmp_path / "run"
+    assert run([*SMALL, "--out", str(out)], timeout=60).returncode == 0
+    before = _state(out)
+    assert "checkpoint.h5" not in before and "snapshot_00000.h5" in before
+    line = _one_error_line(run([*SMALL, "--out", str(out)], timeout=60))
+    assert f"--resume {out}" in line and "--overwrite" in line
+    assert _state(out) == before
+    # a command refused for another reason (too many ranks) touches nothing either
+    bad = run(["standing_wave", "--set", "dx=0.2", "--out", str(out), "--overwrite"], ranks=3)
+    assert "3 ranks is too many" in _one_error_line(bad) and _state(out) == before
+    res = run([*SMALL, "--set", "eps=0.05", "--out", str(out), "--overwrite"], timeout=60)
+    assert res.returncode == 0, res.stderr
+    assert _state(out) != before and not (out / ".pulph.lock").exists()  # released
+
+
+def test_a_folder_in_use_is_refused_and_a_dead_holder_taken_over(tmp_path):
+    out = tmp_path / "run"
+    out.mkdir()
+    lock = out / ".pulph.lock"
+    holder = {"host": socket.gethostname(), "pid": os.getpid(), "since": "now"}
+    lock.write_text(json.dumps(holder))  # held by a live process (this test)
+    line = _one_error_line(run([*SMALL, "--out", str(out)], timeout=60))
+    assert f"in use by the run of pid {os.getpid()}" in line and str(lock) in line
+    assert json.loads(lock.read_text()) == holder and not (out / "diagnostics.h5").exists()
+    holder["pid"] = 2**22 + 12345  # beyond any pid here: a run that has ended
+    lock.write_text(json.dumps(holder))
+    res = run([*SMALL, "--out", str(out)], timeout=60)
+    assert res.returncode == 0, res.stderr
+    assert "taking over the lock" in res.stderr and not lock.exists()
+
+
+def test_an_out_that_is_a_file_is_one_line(tmp_path):
+    f = tmp_path / "plain"
+    f.write_text("not a folder")
+    assert "is a file, not a folder" in _one_error_line(run([*SMALL, "--out", str(f)]))
+    assert f.read_text() == "not a folder"
