@@ -31,6 +31,8 @@ from pulph.physics.probes import local_surface_sums, surface_height
 
 log = logging.getLogger(__name__)
 
+ENERGY_RISE = 0.05  # the rise of Em above E0 (a fraction of E0) that is reported
+
 
 @dataclass
 class Schedule:
@@ -68,12 +70,18 @@ class Outputs:
         self.out_dir = Path(out_dir) if out_dir is not None else None
         case, dt = sim.case, sim.dt
         path = self.out_dir / "diagnostics.h5" if self.out_dir else None
-        self.diag = Diagnostics(path, sim.config_json, sim.rank == 0, probes=sim.probes)
+        self.diag = Diagnostics(path, sim.config_json, sim.rank == 0, probes=sim.probes,
+                                e0=sim.e0)
         self.snapshots: list[tuple] = []  # (file name, t, step, n) of the series
         self.diagnostics = Schedule(steps=max(1, int(round(case.diag_interval / dt))))
         self.snapshot_every = Schedule(steps=(max(1, int(round(case.snapshot_interval / dt)))
                                               if case.snapshot_interval > 0 else 0))
         self.checkpoints = Schedule()  # wall: set from --checkpoint; also on a stop signal
+        # an inviscid run without an external force cannot gain mechanical energy: say so
+        # once if it rises more than ENERGY_RISE E0 above E0 = Ek(0)
+        self.watch_energy = (case.nu == 0 and case.body_force is None
+                             and float(sim.e0[0]) > 0)
+        self.energy_warned = False
 
     # ------------------------------------------------------------------ measures
     @staticmethod
@@ -99,6 +107,14 @@ class Outputs:
                          compressible_energy=ec, mechanical_energy=em,
                          n_particles=count, total_mass=mass, wall_time=sim.wall,
                          elevation=y - sim.y0)
+        e0 = float(sim.e0[0])
+        if self.watch_energy and not self.energy_warned and em > (1 + ENERGY_RISE) * e0:
+            self.energy_warned = True
+            if sim.rank == 0:
+                log.warning("the mechanical energy rose to %.4g E0 at t=%.6g s (step %d) in "
+                            "an inviscid run without external force, where it cannot: the "
+                            "scheme is creating energy (a finer dx or another h/dx may not)",
+                            em / e0, sim.t, sim.step_count)
 
     # -------------------------------------------------------------- state files
     @staticmethod
@@ -191,13 +207,22 @@ class Outputs:
         if len(a["bounds"]) == sim.size + 1:  # the writer's decomposition, where it fits
             sim.bounds = np.asarray(a["bounds"], np.float64)
             sim.slabs.bounds = sim.bounds
+        self.diag.e0 = sim.e0
         if self.out_dir is not None:
             rows, snaps = None, None
             if sim.rank == 0:
-                rows = restart.history(self.out_dir / "diagnostics.h5",
-                                       sim.t + 0.5 * sim.dt, self.diag.rows)
+                path = self.out_dir / "diagnostics.h5"
+                rows = restart.history(path, sim.t + 0.5 * sim.dt, self.diag.rows)
                 snaps = [s for s in restart.snapshots(self.out_dir)
                          if s[2] <= sim.step_count]
+                t_rec = rows["time"]
+                gap = (self.diagnostics.steps + 0.5) * sim.dt  # more than a sample apart
+                if sim.t > 0 and (not t_rec or t_rec[-1] < sim.t - gap):
+                    what = ("is missing" if not path.exists() else
+                            f"ends at t={t_rec[-1]:.6g} s" if t_rec else "has no rows")
+                    log.warning("%s %s: the history before t=%.6g s is lost; the rows go on "
+                                "from the resumed state, normalised by its stored E0",
+                                path, what, sim.t)
             self.diag.rows, self.snapshots = broadcast(sim.comm, (rows, snaps))
         log.info("resumed from %s at step %d, t=%.6g s", path, sim.step_count, sim.t)
 

@@ -44,7 +44,8 @@ def plot_run(run_dir: Path, out: Path | None = None) -> Path:
     d, cfg, case = load_run(run_dir)
     t = d["time"]
     em, ek = d["mechanical_energy"], d["kinetic_energy"]
-    e0 = em[0] if em[0] != 0 else 1.0
+    # the stored E0 (a resumed run's file may start later); older files: the first row
+    e0 = d.get("E0", em[0] if len(em) else 1.0) or 1.0
     period = case.period if case is not None and case.period else 1.0
     tt = t / period
     ref = None

@@ -127,7 +127,8 @@ def summary_lines(sim) -> list[str]:
     t = d.array("time")
     em = d.array("mechanical_energy")
     ek = d.array("kinetic_energy")
-    e0 = em[0] if len(em) and em[0] != 0 else 1.0
+    # E0 = Em(0) = Ek(0), stored with the run (also when the rows start later, a resume)
+    e0 = float(sim.e0[0]) if sim.e0[0] != 0 else 1.0
     case = sim.case
     lines = [f"finished {sim.step_count} steps to t={sim.t:.5g} s in {sim.wall:.1f} s "
              f"({sim.wall / max(sim.step_count, 1) * 1e3:.1f} ms/step, "
@@ -141,7 +142,7 @@ def summary_lines(sim) -> list[str]:
             lines.append(f"  {t[i] / case.period:5.2f}  {ek[i] / e0:8.4f}  {em[i] / e0:8.4f}"
                          f"  {ref:8.4f}")
     else:
-        lines.append(f"  Ek at end = {ek[-1]:.4g} J/m, Em-Em(0) = {em[-1] - em[0]:.4g} J/m")
+        lines.append(f"  Ek at end = {ek[-1]:.4g} J/m, Em-Em(0) = {em[-1] - sim.e0[0]:.4g} J/m")
     return lines
 
 

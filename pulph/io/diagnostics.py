@@ -48,8 +48,9 @@ class Diagnostics:
     """Accumulate samples (on every rank, cheaply) and write them from rank 0."""
 
     def __init__(self, path: Path | None, config_json: str, is_root: bool,
-                 min_interval: float = 2.0, probes=()):
+                 min_interval: float = 2.0, probes=(), e0=(0.0, 0.0, 0.0)):
         self.path = Path(path) if path is not None else None
+        self.e0 = np.asarray(e0, dtype=np.float64)  # (Ek, Ep, Ec) at t = 0 [J/m]
         self.config_json = config_json
         self.is_root = is_root
         self.probes = np.asarray(probes, dtype=np.float64)
@@ -77,6 +78,10 @@ class Diagnostics:
         tmp = self.path.with_name(self.path.name + ".tmp")
         with h5py.File(tmp, "w") as f:
             f.attrs["config"] = self.config_json
+            # the normalisation: (Ek, Ep, Ec) at t = 0 and E0 = Em(0) = Ek(0) [J/m], kept
+            # with the rows so that a file that starts later (a resume) still has it
+            f.attrs["e0"] = self.e0
+            f.attrs["E0"] = float(self.e0[0])
             for k, (unit, desc) in COLUMNS.items():
                 dtype = np.int64 if k == "n_particles" else np.float64
                 d = f.create_dataset(k, data=np.asarray(self.rows[k], dtype=dtype))
@@ -97,6 +102,8 @@ def read_diagnostics(path) -> dict:
     with h5py.File(path, "r") as f:
         out = {k: f[k][()] for k in f}
         out["config"] = f.attrs["config"]
+        if "E0" in f.attrs:
+            out["E0"] = float(f.attrs["E0"])
         if "elevation" in f:
             out["probe_x"] = f["elevation"].attrs["probe_x"]
     return out

@@ -59,3 +59,26 @@ def test_an_out_that_is_a_file_is_one_line(tmp_path):
     f.write_text("not a folder")
     assert "is a file, not a folder" in _one_error_line(run([*SMALL, "--out", str(f)]))
     assert f.read_text() == "not a folder"
+
+
+def test_a_resume_without_diagnostics_says_so_and_keeps_the_normalisation(tmp_path):
+    """Finding 4: the rows then start at the resume point, but Em/E0 is still by the E0
+    of t = 0 (stored in the state and written into the new file)."""
+    import h5py
+
+    out = tmp_path / "run"
+    base = ["standing_wave", "--set", "dx=0.05", "--set", "length=1", "--set", "periods=1",
+            "--out", str(out)]
+    assert run(base, timeout=60).returncode == 0
+    with h5py.File(out / "diagnostics.h5") as f:
+        e0 = float(f.attrs["E0"])
+        assert e0 == f["kinetic_energy"][0] and e0 > 0
+    (out / "diagnostics.h5").unlink()
+    res = run(["--resume", str(out), "--set", "periods=2"], timeout=60)
+    assert res.returncode == 0, res.stderr
+    assert "diagnostics.h5 is missing: the history before t=" in res.stderr
+    with h5py.File(out / "diagnostics.h5") as f:
+        assert float(f.attrs["E0"]) == e0 and f["time"][0] > 0.5  # rows from the resume
+        em_end = f["mechanical_energy"][-1] / e0
+    table = [ln for ln in res.stdout.splitlines() if ln.strip().startswith("2.00")]
+    assert len(table) == 1 and abs(float(table[0].split()[2]) - em_end) < 1e-4, res.stdout
