@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from pulph import schemes
-from pulph.config import ConfigError, param, resolve
+from pulph.config import CaseFileError, ConfigError, param, resolve
 from pulph.geometry import Box
 
 CASES_DIR = Path(__file__).resolve().parent.parent / "cases"
@@ -165,11 +165,29 @@ def available_cases() -> dict[str, str]:
 
 
 def _load_module(path: Path):
+    """Import a case file; its errors become one ConfigError line (every rank alike)."""
     spec = importlib.util.spec_from_file_location(f"pulph_case_{path.stem}", path)
     mod = importlib.util.module_from_spec(spec)
     sys.modules[spec.name] = mod  # dataclasses look the module up while building Params
-    spec.loader.exec_module(mod)
+    try:
+        spec.loader.exec_module(mod)
+    except SyntaxError as e:
+        raise CaseFileError(f"case file {path}, line {e.lineno}: {e.msg}") from None
+    except Exception as e:  # noqa: BLE001 (anything a user's file can raise)
+        raise CaseFileError(f"case file {path} failed to load: {_where(e, path)}") from None
     return mod
+
+
+def _where(exc: BaseException, path: Path) -> str:
+    """'line N: Type: message' for the innermost frame of ``path`` in the traceback."""
+    import traceback
+
+    line = None
+    for frame in traceback.extract_tb(exc.__traceback__):
+        if Path(frame.filename).resolve() == Path(path).resolve():
+            line = frame.lineno
+    at = f"line {line}: " if line else ""
+    return f"{at}{type(exc).__name__}: {exc}"
 
 
 def load_case_module(name_or_path: str):
@@ -197,7 +215,16 @@ def build_case(name_or_path: str, overrides, scheme_overrides=()) -> Case:
     """
     mod = load_case_module(name_or_path)
     params = resolve(mod.Params, overrides)
-    case = mod.build(params)
+    try:
+        case = mod.build(params)
+    except ConfigError:
+        raise
+    except Exception as e:  # noqa: BLE001 (a user's build() may raise anything)
+        raise CaseFileError(f"case {name_or_path}: build() raised "
+                            f"{_where(e, Path(mod.__file__))}") from None
+    if not isinstance(case, Case):
+        raise ConfigError(f"case {name_or_path}: build() returned {type(case).__name__}, "
+                          "not a pulph.case.Case")
     case.params = params
     p = Path(name_or_path)
     case.source = str(p.resolve()) if p.suffix == ".py" and p.exists() else str(name_or_path)

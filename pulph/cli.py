@@ -13,9 +13,10 @@ import argparse
 import datetime
 import logging
 import sys
+import time
 from pathlib import Path
 
-from pulph.config import ConfigError, describe
+from pulph.config import CaseFileError, ConfigError, describe
 
 log = logging.getLogger("pulph")
 
@@ -140,6 +141,16 @@ def main(argv=None) -> int:
             out = Path(comm.bcast(str(out), root=0))
         return run(case, comm, out, args.steps, checkpoint_minutes=args.checkpoint,
                    overwrite=args.overwrite)
+    except CaseFileError as e:
+        # maybe on this rank only, with the others inside a collective: report it from
+        # here (rank 0 first, if it failed too) and end every rank
+        if comm.Get_size() > 1 and rank != 0:
+            time.sleep(1.0)
+        sys.stderr.write(f"pulph: error: {e}\n")
+        sys.stderr.flush()
+        if comm.Get_size() > 1:
+            comm.Abort(2)
+        return 2
     except ConfigError as e:
         if rank == 0:
             sys.stderr.write(f"pulph: error: {e}\n")

@@ -16,6 +16,12 @@ class ConfigError(ValueError):
     """Bad user input; the message is one line naming the problem and the choices."""
 
 
+class CaseFileError(ConfigError):
+    """A user's case file failed to load or build. Unlike other bad input it may have
+    happened on some ranks only (the others may then wait in a collective), so the command
+    line reports it from the failing rank and aborts every rank (exit 2)."""
+
+
 def param(default, unit: str = "", help: str = "", lo=None, hi=None, lo_open=False,
           hi_open=False, choices=None, allow_inf=False):
     """A case parameter with its unit, description and valid range.

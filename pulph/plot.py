@@ -23,8 +23,11 @@ def load_run(run_dir: Path):
     path = Path(run_dir) / "diagnostics.h5"
     if not path.is_file():
         raise ConfigError(f"no diagnostics.h5 in {run_dir}; give a run's output folder")
-    d = read_diagnostics(path)
-    cfg = json.loads(d["config"])
+    try:
+        d = read_diagnostics(path)
+        cfg = json.loads(d["config"])
+    except (OSError, KeyError, ValueError) as e:
+        raise ConfigError(f"{path} is not a readable diagnostics file ({e})") from None
     try:
         from pulph.case import build_case
 

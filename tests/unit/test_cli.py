@@ -48,6 +48,9 @@ def run(args, ranks=None, timeout=30):
         (["standing_wave", "--scheme", "delta=0", "--scheme", "delta=0.1"], None,
          "delta is given twice"),
         ([str(ROOT / "tests" / "data" / "no_fluid.py")], 2, "selects no point of the lattice"),
+        ([str(ROOT / "tests" / "data" / "raising_build.py")], 2,
+         "build() raised line 12: KeyError: 'dy'"),
+        (["plot", str(ROOT / "tests" / "data")], None, "no diagnostics.h5 in"),
     ],
 )
 def test_bad_input_fails_fast_with_one_line(args, ranks, needle):
@@ -56,6 +59,15 @@ def test_bad_input_fails_fast_with_one_line(args, ranks, needle):
     lines = [ln for ln in res.stderr.splitlines() if ln.startswith("pulph: error")]
     assert len(lines) == 1, res.stderr
     assert needle in lines[0]
+
+
+def test_a_case_file_with_a_syntax_error_is_one_line(tmp_path):
+    bad = tmp_path / "broken.py"
+    bad.write_text('"""A case file with a syntax error."""\n\ndef build(p)\n    return None\n')
+    res = run([str(bad)], ranks=2)
+    lines = [ln for ln in res.stderr.splitlines() if ln.startswith("pulph: error")]
+    assert res.returncode == 2 and len(lines) == 1, res.stderr
+    assert f"case file {bad}, line 3:" in lines[0] and "Traceback" not in res.stderr
 
 
 def test_list_and_dry_run():
