@@ -211,18 +211,18 @@ class Outputs:
         if self.out_dir is not None:
             rows, snaps = None, None
             if sim.rank == 0:
-                path = self.out_dir / "diagnostics.h5"
-                rows = restart.history(path, sim.t + 0.5 * sim.dt, self.diag.rows)
+                diag_path = self.out_dir / "diagnostics.h5"
+                rows = restart.history(diag_path, sim.t + 0.5 * sim.dt, self.diag.rows)
                 snaps = [s for s in restart.snapshots(self.out_dir)
                          if s[2] <= sim.step_count]
                 t_rec = rows["time"]
                 gap = (self.diagnostics.steps + 0.5) * sim.dt  # more than a sample apart
                 if sim.t > 0 and (not t_rec or t_rec[-1] < sim.t - gap):
-                    what = ("is missing" if not path.exists() else
+                    what = ("is missing" if not diag_path.exists() else
                             f"ends at t={t_rec[-1]:.6g} s" if t_rec else "has no rows")
                     log.warning("%s %s: the history before t=%.6g s is lost; the rows go on "
                                 "from the resumed state, normalised by its stored E0",
-                                path, what, sim.t)
+                                diag_path, what, sim.t)
             self.diag.rows, self.snapshots = broadcast(sim.comm, (rows, snaps))
         log.info("resumed from %s at step %d, t=%.6g s", path, sim.step_count, sim.t)
 

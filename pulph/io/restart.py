@@ -21,11 +21,16 @@ Everything here is local (rank 0 reads, the caller broadcasts); no MPI.
 from __future__ import annotations
 
 import json
+import logging
 import re
 from pathlib import Path
 
 import h5py
 import numpy as np
+
+from pulph.io.snapshot import verify_snapshot
+
+log = logging.getLogger(__name__)
 
 CHECKPOINT = "checkpoint.h5"
 RESUME_ATTRS = ("time", "step", "config", "wall", "e0", "y0", "bounds")
@@ -54,28 +59,41 @@ def snapshots(run_dir: Path) -> list[tuple[str, float, int, int]]:
 
 
 def latest_state(run_dir: Path) -> Path:
-    """The resumable file of ``run_dir`` with the most steps (the checkpoint wins a tie).
+    """The resumable file of ``run_dir`` with the most steps (the checkpoint wins a tie)
+    whose data verify (io/snapshot.verify_snapshot); a newer file that does not is
+    skipped with a warning naming it.
 
-    Raises NoState, naming what is missing, when there is none.
+    Raises NoState, naming what is missing or what was tried, when there is none.
     """
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
         raise NoState(f"run folder {run_dir} does not exist")
-    best, best_step = None, -1
     # each file is opened once here (its attributes only), not again through snapshots()
     candidates = [p for p in sorted(run_dir.glob("snapshot_*.h5")) if _SNAPSHOT.match(p.name)]
     if (run_dir / CHECKPOINT).exists():
         candidates.append(run_dir / CHECKPOINT)
+    ranked, tried = [], []
     for p in candidates:
-        a = _attrs(p)
+        try:
+            a = _attrs(p)
+        except OSError as e:
+            tried.append(f"{p.name} cannot be opened ({e})")
+            continue
         if not all(k in a for k in RESUME_ATTRS):
             continue  # written before pulph recorded what a restart needs
-        if int(a["step"]) >= best_step:
-            best, best_step = p, int(a["step"])
-    if best is None:
-        raise NoState(f"no resumable state in {run_dir}: it needs {CHECKPOINT} or a "
-                      "snapshot_NNNNN.h5 written by this version of pulph")
-    return best
+        ranked.append((int(a["step"]), p.name == CHECKPOINT, p))
+    # the newest first (the checkpoint wins a tie); the first whose data verify is used
+    for _, _, p in sorted(ranked, key=lambda r: (r[0], r[1]), reverse=True):
+        problem = verify_snapshot(p)
+        if problem is None:
+            for t in tried:
+                log.warning("skipped %s", t)
+            return p
+        tried.append(problem)
+    if tried:
+        raise NoState(f"no valid state in {run_dir}; tried: " + "; ".join(tried))
+    raise NoState(f"no resumable state in {run_dir}: it needs {CHECKPOINT} or a "
+                  "snapshot_NNNNN.h5 written by this version of pulph")
 
 
 def read_state_attrs(path: Path) -> dict:

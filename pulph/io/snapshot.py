@@ -18,12 +18,18 @@ Root attributes: ``time`` [s], ``step``, ``config`` (JSON). Files are written un
 temporary name and renamed by rank 0 after the collective close, so a snapshot is
 either complete or absent.
 
+Integrity: each dataset carries ``digest_rows`` (int64[writers + 1], the row offsets of
+the writing ranks) and ``digests`` (one BLAKE2b-128 hex digest of each writer's rows, in
+C order), so :func:`verify_snapshot` finds a changed or damaged row block with any rank
+count reading it, also a value overwritten through HDF5 itself.
+
 Collective: every rank calls every function here in the same order, also a rank
 that owns no particle; such a rank makes an empty selection (h5py issue #965).
 """
 
 from __future__ import annotations
 
+import hashlib
 import os
 from pathlib import Path
 
@@ -41,12 +47,21 @@ FIELDS = {
 }
 
 
-def _write_global(f, name, local, offset, total, unit, desc):
+def digest(rows: np.ndarray) -> str:
+    """BLAKE2b-128 hex digest of an array's bytes in C order."""
+    return hashlib.blake2b(np.ascontiguousarray(rows).tobytes(), digest_size=16).hexdigest()
+
+
+def _write_global(f, name, local, offset, total, unit, desc, comm, with_digest=True):
     """Create dataset ``name`` and write this rank's rows. Collective."""
     tail = local.shape[1:]
     dset = f.create_dataset(name, shape=(total, *tail), dtype=local.dtype)
     dset.attrs["unit"] = unit
     dset.attrs["description"] = desc
+    if with_digest:  # attributes are collective metadata: every rank sets the same values
+        counts = comm.allgather(int(local.shape[0]))
+        dset.attrs["digest_rows"] = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+        dset.attrs["digests"] = comm.allgather(digest(local))
     n = local.shape[0]
     xfer = h5py.h5p.create(h5py.h5p.DATASET_XFER)
     if f.driver == "mpio":
@@ -63,7 +78,7 @@ def _write_global(f, name, local, offset, total, unit, desc):
         dset.id.write(mspace, fspace, buf, dxpl=xfer)
 
 
-def write_snapshot(path, comm, fields: dict, attrs: dict) -> None:
+def write_snapshot(path, comm, fields: dict, attrs: dict, with_digest: bool = True) -> None:
     """Write one snapshot collectively. Collective.
 
     Parameters
@@ -81,7 +96,8 @@ def write_snapshot(path, comm, fields: dict, attrs: dict) -> None:
         for k, v in attrs.items():
             f.attrs[k] = v
         for name, (unit, desc) in FIELDS.items():
-            _write_global(f, name, np.asarray(fields[name]), offset, total, unit, desc)
+            _write_global(f, name, np.asarray(fields[name]), offset, total, unit, desc, comm,
+                          with_digest)
     comm.Barrier()
     if comm.Get_rank() == 0:
         os.replace(tmp, path)
@@ -102,3 +118,27 @@ def read_snapshot(path, comm) -> dict:
         out = {name: f[name][lo:hi] for name in FIELDS}
         out["attrs"] = dict(f.attrs)
     return out
+
+
+def verify_snapshot(path) -> str | None:
+    """None if the file at ``path`` opens and every row block matches its digest, else one
+    line saying what is wrong. Local (no MPI): rank 0 checks before a resume. A file
+    written without digests is only checked for being readable."""
+    try:
+        with h5py.File(path, "r") as f:
+            for name in FIELDS:
+                if name not in f:
+                    return f"{path} has no dataset {name}"
+                data = f[name][()]
+                rows, digs = f[name].attrs.get("digest_rows"), f[name].attrs.get("digests")
+                if rows is None or digs is None:
+                    continue
+                for k, want in enumerate(digs):
+                    a, b = int(rows[k]), int(rows[k + 1])
+                    if digest(data[a:b]) != (want.decode() if isinstance(want, bytes)
+                                             else str(want)):
+                        return (f"{path}: {name} rows {a}-{b - 1} do not match their digest "
+                                "(the file was changed or damaged)")
+    except (OSError, KeyError, ValueError) as e:
+        return f"{path} cannot be read ({e})"
+    return None

@@ -82,3 +82,40 @@ def test_a_resume_without_diagnostics_says_so_and_keeps_the_normalisation(tmp_pa
         em_end = f["mechanical_energy"][-1] / e0
     table = [ln for ln in res.stdout.splitlines() if ln.strip().startswith("2.00")]
     assert len(table) == 1 and abs(float(table[0].split()[2]) - em_end) < 1e-4, res.stdout
+
+
+def _states(out):
+    return sorted(out.glob("snapshot_*.h5"))
+
+
+def test_resume_skips_a_changed_damaged_or_truncated_state_and_says_which(tmp_path):
+    """Finding 3: the newest state is checked against its digests before a resume; one
+    that fails is named and the newest valid one is used; with none valid the resume is
+    refused with the list of what it tried."""
+    import h5py
+    import numpy as np
+
+    out = tmp_path / "run"
+    base = ["standing_wave", "--set", "dx=0.05", "--set", "length=1", "--set", "periods=0.5",
+            "--set", "snapshots=0.25", "--out", str(out)]
+    assert run(base, timeout=60).returncode == 0
+    snaps = _states(out)
+    assert len(snaps) == 3
+    with h5py.File(snaps[-1], "r+") as f:  # a plausible value, written through HDF5
+        f["velocity"][5, 0] = 0.5
+    res = run(["--resume", str(out), "--set", "periods=0.6"], timeout=60)
+    assert res.returncode == 0, res.stderr
+    assert f"skipped {snaps[-1]}: velocity rows" in res.stderr
+    assert f"resumed from {snaps[-2]}" in res.stderr
+    # damaged bytes in the middle of the newest file, then a truncated one
+    newest = _states(out)[-1]
+    raw = bytearray(newest.read_bytes())
+    mid = len(raw) // 2
+    raw[mid:mid + 256] = np.random.default_rng(1).integers(0, 256, 256, np.uint8).tobytes()
+    newest.write_bytes(bytes(raw))
+    for p in _states(out)[:-1]:
+        p.write_bytes(p.read_bytes()[: 1000])  # every other state truncated
+    res = run(["--resume", str(out), "--set", "periods=0.7"], timeout=60)
+    line = [ln for ln in res.stderr.splitlines() if ln.startswith("pulph: error")]
+    assert res.returncode == 2 and len(line) == 1, res.stderr
+    assert "no valid state in" in line[0] and "cannot be opened" in line[0]
