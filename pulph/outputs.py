@@ -20,11 +20,12 @@ from pathlib import Path
 import numpy as np
 
 from pulph.config import ConfigError
-from pulph.io import restart
+from pulph.io import OutputError, restart
 from pulph.io.diagnostics import Diagnostics
 from pulph.io.snapshot import read_snapshot, write_snapshot
 from pulph.io.xdmf import write_xdmf
 from pulph.parallel.collectives import broadcast, sum_over_ranks
+from pulph.parallel.comm import first_error
 from pulph.physics.energy import local_energies
 from pulph.physics.eos import pressure
 from pulph.physics.probes import local_surface_sums, surface_height
@@ -103,10 +104,10 @@ class Outputs:
         """One diagnostics row."""
         (ek, ep, ec), count, mass, y = self.measure(sim)
         em = ek + (ep - sim.e0[1]) + (ec - sim.e0[2])
-        self.diag.append(time=sim.t, kinetic_energy=ek, potential_energy=ep,
-                         compressible_energy=ec, mechanical_energy=em,
-                         n_particles=count, total_mass=mass, wall_time=sim.wall,
-                         elevation=y - sim.y0)
+        collective_write(sim.comm, lambda: self.diag.append(
+            time=sim.t, kinetic_energy=ek, potential_energy=ep, compressible_energy=ec,
+            mechanical_energy=em, n_particles=count, total_mass=mass, wall_time=sim.wall,
+            elevation=y - sim.y0))
         e0 = float(sim.e0[0])
         if self.watch_energy and not self.energy_warned and em > (1 + ENERGY_RISE) * e0:
             self.energy_warned = True
@@ -141,8 +142,8 @@ class Outputs:
         write_snapshot(self.out_dir / name, sim.comm, self.state_fields(sim),
                        self.state_attrs(sim))
         self.snapshots.append((name, sim.t, sim.step_count, sim.n_total))
-        if sim.rank == 0:
-            write_xdmf(self.out_dir / "snapshots.xdmf", self.snapshots)
+        collective_write(sim.comm, lambda: sim.rank == 0 and write_xdmf(
+            self.out_dir / "snapshots.xdmf", self.snapshots))
 
     def checkpoint(self, sim):
         """``checkpoint.h5``, atomically replacing the last one."""
@@ -179,7 +180,7 @@ class Outputs:
         if self.out_dir is not None and (not self.snapshots
                                          or self.snapshots[-1][2] != sim.step_count):
             self.snapshot(sim)
-        self.diag.flush()
+        collective_write(sim.comm, self.diag.flush)
 
     # ------------------------------------------------------------------ restore
     def restore(self, sim, path: Path):
@@ -225,6 +226,20 @@ class Outputs:
                                 diag_path, what, sim.t)
             self.diag.rows, self.snapshots = broadcast(sim.comm, (rows, snaps))
         log.info("resumed from %s at step %d, t=%.6g s", path, sim.step_count, sim.t)
+
+
+def collective_write(comm, write) -> None:
+    """Run ``write`` (which may write on rank 0 only) and raise the same OutputError on
+    every rank if it failed on any: a rank-0 failure must not leave the others stepping
+    into the next collective."""
+    err = None
+    try:
+        write()
+    except OutputError as e:
+        err = str(e)
+    err = first_error(comm, err)
+    if err:
+        raise OutputError(err)
 
 
 def step_count_to(t_end: float, dt: float) -> int:

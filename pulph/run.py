@@ -148,8 +148,9 @@ def summary_lines(sim) -> list[str]:
 
 def run(case: Case, comm, out: Path, steps: int | None, resume_from: Path | None = None,
         checkpoint_minutes: float = 0.0, overwrite: bool = False) -> int:
-    """A whole run into ``out``; exit status 0 (done), 3 (unstable) or 4 (stopped by a
-    signal, with a checkpoint to resume from). Collective.
+    """A whole run into ``out``; exit status 0 (done), 3 (unstable), 4 (stopped by a
+    signal, with a checkpoint to resume from) or 5 (an output could not be written).
+    Collective.
 
     Nothing is written before the case is built and the decomposition checked; then the
     folder is claimed (pulph/io/folder.py: a lock, and an earlier run's state is kept
@@ -167,6 +168,7 @@ def run(case: Case, comm, out: Path, steps: int | None, resume_from: Path | None
 
 def _run_claimed(sim, out, steps, resume_from, checkpoint_minutes, threads) -> int:
     """The run in a claimed folder: restore, plan, steps, summary. Collective."""
+    from pulph.io import OutputError
     from pulph.simulation import Stopped, Unstable
 
     case, comm = sim.case, sim.comm
@@ -193,6 +195,12 @@ def _run_claimed(sim, out, steps, resume_from, checkpoint_minutes, threads) -> i
             sys.stderr.write(f"pulph: {e}; checkpoint written, continue with: "
                              f"python -m pulph --resume {out}\n")
         return 4
+    except OutputError as e:
+        if comm.Get_rank() == 0:
+            sys.stderr.write(f"pulph: stopped at t={sim.t:.6g} s (step {sim.step_count}): "
+                             f"{e}; the files written before are valid (continue with "
+                             f"python -m pulph --resume {out} once it can be written)\n")
+        return 5
     if comm.Get_rank() == 0:
         sys.stdout.write("\n".join(summary_lines(sim)) + "\n")
     return 0

@@ -9,6 +9,7 @@ schedules (pulph/outputs.py); reductions and gathers are in pulph/parallel/.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import logging
 import signal
@@ -24,6 +25,7 @@ from pulph.config import ConfigError
 from pulph.geometry import DIM
 from pulph.initial import balanced_slab_bounds, own_particles
 from pulph.integrator import RK4
+from pulph.io import OutputError
 from pulph.neighbourhood import Neighbourhood
 from pulph.outputs import Outputs, step_count_to
 from pulph.parallel.collectives import gather_by_id, max_over_ranks, sum_over_ranks, total
@@ -255,8 +257,9 @@ class Simulation:
                     last_report = time.monotonic()
                     log.info("step %d/%d  t=%.4g s  %.3g s/step", self.step_count, left,
                              self.t, self.wall / self.step_count)
-        finally:
-            self.outputs.diag.flush()
+        finally:  # keep what was sampled; a failing flush is reported by finish() below
+            with contextlib.suppress(OutputError):
+                self.outputs.diag.flush()
         self.outputs.finish(self)
         bounced = total(self.comm, self.reflections)
         if bounced and self.rank == 0:

@@ -31,6 +31,8 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from pulph.io import writing
+
 COLUMNS = {
     "time": ("s", "simulated time"),
     "kinetic_energy": ("J/m", "sum 1/2 m |u|^2"),
@@ -76,6 +78,11 @@ class Diagnostics:
         if not self.is_root or self.path is None:
             return
         tmp = self.path.with_name(self.path.name + ".tmp")
+        with writing(self.path, tmp):
+            self._write(tmp)
+            os.replace(tmp, self.path)
+
+    def _write(self, tmp: Path) -> None:
         with h5py.File(tmp, "w") as f:
             f.attrs["config"] = self.config_json
             # the normalisation: (Ek, Ep, Ec) at t = 0 and E0 = Em(0) = Ek(0) [J/m], kept
@@ -93,7 +100,6 @@ class Diagnostics:
                 d.attrs["unit"] = "m"
                 d.attrs["description"] = "free-surface elevation Y(t) - Y(0) at each probe"
                 d.attrs["probe_x"] = self.probes
-        os.replace(tmp, self.path)
 
 
 def read_diagnostics(path) -> dict:

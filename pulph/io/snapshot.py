@@ -36,6 +36,8 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from pulph.io import OutputError, writing
+
 FIELDS = {
     "id": ("1", "global lattice index"),
     "position": ("m", "particle position (x, y)"),
@@ -92,16 +94,29 @@ def write_snapshot(path, comm, fields: dict, attrs: dict, with_digest: bool = Tr
     n = len(fields["id"])
     offset = comm.exscan(n) or 0
     total = comm.allreduce(n)
-    with h5py.File(tmp, "w", driver="mpio", comm=comm) as f:
-        for k, v in attrs.items():
-            f.attrs[k] = v
-        for name, (unit, desc) in FIELDS.items():
-            _write_global(f, name, np.asarray(fields[name]), offset, total, unit, desc, comm,
-                          with_digest)
-    comm.Barrier()
-    if comm.Get_rank() == 0:
-        os.replace(tmp, path)
-    comm.Barrier()
+    err = None
+    try:
+        with h5py.File(tmp, "w", driver="mpio", comm=comm) as f:
+            for k, v in attrs.items():
+                f.attrs[k] = v
+            for name, (unit, desc) in FIELDS.items():
+                _write_global(f, name, np.asarray(fields[name]), offset, total, unit, desc,
+                              comm, with_digest)
+    except OSError as e:  # a full disk shows on every rank of a collective write
+        err = e.strerror or str(e).split(",")[0]
+    errs = [e for e in comm.allgather(err) if e]
+    verdict = None
+    if comm.Get_rank() == 0:  # rename (or remove the partial file) and tell every rank
+        try:
+            with writing(path, tmp):
+                if errs:
+                    raise OSError(errs[0])
+                os.replace(tmp, path)
+        except OutputError as e:
+            verdict = str(e)
+    verdict = comm.bcast(verdict, root=0)
+    if verdict:
+        raise OutputError(verdict)
 
 
 def read_snapshot(path, comm) -> dict:

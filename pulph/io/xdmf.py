@@ -5,6 +5,8 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from pulph.io import writing
+
 _GRID = """    <Grid Name="t{step}" GridType="Uniform">
       <Time Value="{time:.9g}"/>
       <Topology TopologyType="Polyvertex" NumberOfElements="{n}"/>
@@ -47,5 +49,6 @@ def write_xdmf(path, snapshots) -> None:
     )
     path = Path(path)
     tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(body)
-    os.replace(tmp, path)
+    with writing(path, tmp):
+        tmp.write_text(body)
+        os.replace(tmp, path)

@@ -156,3 +156,33 @@ def test_resume_extends_a_finished_run_and_refuses_a_change_of_the_flow(tmp_path
     # steps: ceil(T/dt) dt, within one step of T = 0.80 s with dt = 0.0048 s here)
     assert np.array_equal(t[:len(first)], first) and np.all(np.diff(t) > 0)
     assert 1.99 * first[-1] < t[-1] <= 2 * first[-1]
+
+
+@pytest.mark.parametrize("signame,status", [("SIGUSR1", 4), ("SIGTERM", None)])
+def test_a_signal_to_mpirun_checkpoints_every_rank(tmp_path, signame, status):
+    """Open MPI's mpirun forwards SIGUSR1 and SIGTERM to the ranks: both stop every rank
+    at the same step with a checkpoint. mpirun then exits with the ranks' status 4 for
+    SIGUSR1; after SIGTERM it reports its own failure status (1 here), whatever the ranks
+    returned (README: stopping and resuming)."""
+    import signal
+    import time
+
+    out = tmp_path / "run"
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    proc = subprocess.Popen([*MPIRUN, "2", sys.executable, "-m", "pulph", "standing_wave",
+                             "--set", "dx=0.05", "--set", "periods=500", "--out", str(out)],
+                            cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    t0 = time.monotonic()
+    while not (out / "snapshot_00001.h5").exists():
+        assert proc.poll() is None and time.monotonic() - t0 < 90, proc.stderr.read()
+        time.sleep(0.2)
+    proc.send_signal(getattr(signal, signame))
+    _, err = proc.communicate(timeout=90)
+    assert f"pulph: stopped by {signame}" in err and (out / "checkpoint.h5").exists(), err
+    if status is not None:
+        assert proc.returncode == status, err
+    else:
+        assert proc.returncode != 0
+    res = run(["--resume", str(out), "--steps", "2"], timeout=60)
+    assert res.returncode == 0, res.stderr
