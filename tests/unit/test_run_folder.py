@@ -119,3 +119,36 @@ def test_resume_skips_a_changed_damaged_or_truncated_state_and_says_which(tmp_pa
     line = [ln for ln in res.stderr.splitlines() if ln.startswith("pulph: error")]
     assert res.returncode == 2 and len(line) == 1, res.stderr
     assert "no valid state in" in line[0] and "cannot be opened" in line[0]
+
+
+def test_two_runs_on_one_folder_the_second_is_refused(tmp_path):
+    """A real concurrent run: while the first steps, the second names it and exits 2."""
+    import subprocess
+    import sys
+    import time
+
+    from tests.unit.test_cli import ROOT
+
+    out = tmp_path / "run"
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    first = subprocess.Popen([sys.executable, "-m", "pulph", "standing_wave", "--set",
+                              "dx=0.05", "--set", "periods=500", "--out", str(out)],
+                             cwd=ROOT, env=env, stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True)
+    try:
+        t0 = time.monotonic()
+        while not (out / "snapshot_00001.h5").exists():
+            assert first.poll() is None and time.monotonic() - t0 < 60
+            time.sleep(0.2)
+        line = _one_error_line(run([*SMALL, "--out", str(out), "--overwrite"], timeout=60))
+        assert f"in use by the run of pid {first.pid}" in line
+        assert first.poll() is None  # the first run goes on
+    finally:
+        first.terminate()
+        first.communicate(timeout=60)
+    assert (out / "checkpoint.h5").exists() and not (out / ".pulph.lock").exists()
+
+
+def test_an_out_that_cannot_be_made_is_one_line():
+    line = _one_error_line(run([*SMALL, "--out", "/proc/pulph-cannot-be-here"]))
+    assert "cannot use /proc/pulph-cannot-be-here as the output folder" in line
