@@ -152,3 +152,43 @@ def test_two_runs_on_one_folder_the_second_is_refused(tmp_path):
 def test_an_out_that_cannot_be_made_is_one_line():
     line = _one_error_line(run([*SMALL, "--out", "/proc/pulph-cannot-be-here"]))
     assert "cannot use /proc/pulph-cannot-be-here as the output folder" in line
+
+
+def test_kill_9_of_one_rank_then_resume(tmp_path):
+    """One rank killed outright (no handler runs): mpirun ends the job, every file left is
+    readable, the dead run's lock is taken over and --resume finishes from the newest
+    valid state with a consistent history."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    import h5py
+    import numpy as np
+
+    from tests.unit.test_cli import MPIRUN, ROOT
+
+    out = tmp_path / "run"
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    job = subprocess.Popen([*MPIRUN, "2", sys.executable, "-m", "pulph", "standing_wave",
+                            "--set", "dx=0.05", "--set", "length=1", "--set", "periods=500",
+                            "--set", "snapshots=0.25", "--out", str(out)], cwd=ROOT, env=env,
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    t0 = time.monotonic()
+    while not (out / "snapshot_00003.h5").exists():
+        assert job.poll() is None and time.monotonic() - t0 < 90
+        time.sleep(0.2)
+    ranks = subprocess.run(["pgrep", "-f", "-P", str(job.pid), "pulph"], capture_output=True,
+                           text=True).stdout.split()
+    assert len(ranks) == 2, ranks
+    os.kill(int(ranks[1]), signal.SIGKILL)
+    job.communicate(timeout=90)
+    assert job.returncode != 0
+    for p in out.glob("*.h5"):
+        with h5py.File(p, "r"):
+            pass
+    res = run(["--resume", str(out), "--steps", "5"], timeout=90)
+    assert res.returncode == 0, res.stderr
+    assert "taking over the lock" in res.stderr and not (out / ".pulph.lock").exists()
+    with h5py.File(out / "diagnostics.h5") as f:
+        assert np.all(np.diff(f["time"][()]) > 0)
