@@ -9,6 +9,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from pulph.config import ConfigError
 
 DIM = 2  # spatial dimension of every array and loop (positions are float64[n, DIM])
@@ -56,3 +58,9 @@ class Box:
 
     def has_open_side(self) -> bool:
         return any(k == "open" for k in self.sides.values())
+
+
+def wrap_periodic(coord: np.ndarray, lo: float, length: float) -> None:
+    """Wrap a coordinate column into [lo, lo + length) in place (a periodic axis)."""
+    coord -= length * np.floor((coord - lo) / length)
+    coord[coord >= lo + length] -= length  # floor can leave coord == hi after round-off

@@ -103,8 +103,7 @@ class Neighbourhood:
         """Owned stage state into the local rows; halo by exchange; ghosts by mirroring.
 
         mass : the stage masses when they evolve (the ULPH mass flux), else None: the masses
-        of build() stand for the whole step. With evolving masses the rows' rho_src (the
-        density of the particle a row stands for) is set too.
+        of build() stand for the whole step.
         """
         loc, n = self.loc, self.loc.n_own
         loc.pos[:n], loc.vel[:n], loc.rho[:n] = pos, vel, rho
@@ -115,9 +114,6 @@ class Neighbourhood:
         if mass is not None:
             loc.mass[:n] = mass
             loc.mass[a:b] = recv[:, 5]
-            loc.rho_src[:b] = loc.rho[:b]
-            for g in loc.layers:
-                loc.rho_src[g.first:g.first + len(g.src)] = loc.rho_src[g.src]
         for g in loc.layers:
             s, e = g.first, g.first + len(g.src)
             if g.shift:  # a periodic image: the same particle, shifted
@@ -129,6 +125,12 @@ class Neighbourhood:
                                           self.c0, loc.pos[g.src], loc.vel[g.src],
                                           loc.rho[g.src], loc.mass[g.src])
             loc.pos[s:e], loc.vel[s:e], loc.rho[s:e], loc.mass[s:e] = pg, vg, rg, mg
+
+    def copy_to_ghosts(self, values):
+        """Ghost and image rows of ``values`` (an array over all rows) take the value of
+        their source row, layer by layer (corner ghosts from earlier ghosts)."""
+        for g in self.loc.layers:
+            values[g.first:g.first + len(g.src)] = values[g.src]
 
     def refresh(self, fields):
         """Halo and ghost rows of fields computed on the owned rows, in one exchange.
@@ -177,7 +179,6 @@ class LocalRows(Neighbourhood):
         loc.pos[:], loc.vel[:], loc.rho[:] = pos, vel, rho
         if mass is not None:
             loc.mass[:] = mass
-            loc.rho_src[:] = rho
 
     def refresh(self, fields):
         return None

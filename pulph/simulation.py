@@ -22,7 +22,7 @@ from mpi4py import MPI
 
 from pulph.case import Case
 from pulph.config import ConfigError
-from pulph.geometry import DIM
+from pulph.geometry import DIM, wrap_periodic
 from pulph.initial import balanced_slab_bounds, own_particles
 from pulph.integrator import RK4
 from pulph.io import OutputError
@@ -136,9 +136,7 @@ class Simulation:
         floats = np.column_stack([self.pos, self.vel, self.rho, self.mass, self.cls_own])
         self.slabs.wrap(floats)
         if self.case.box.periodic(1):
-            y, lo, ly = floats[:, 1], self.case.lo[1], self.case.box.length(1)
-            y -= ly * np.floor((y - lo) / ly)
-            y[y >= lo + ly] -= ly
+            wrap_periodic(floats[:, 1], self.case.lo[1], self.case.box.length(1))
         ids, f = self.slabs.migrate(self.ids, floats)
         self.set_state(ids, f[:, 0:DIM], f[:, DIM:2 * DIM], f[:, 2 * DIM], f[:, 2 * DIM + 1],
                        f[:, 2 * DIM + 2].astype(np.int8))

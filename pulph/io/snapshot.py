@@ -54,15 +54,17 @@ def digest(rows: np.ndarray) -> str:
     return hashlib.blake2b(np.ascontiguousarray(rows).tobytes(), digest_size=16).hexdigest()
 
 
-def _write_global(f, name, local, offset, total, unit, desc, comm, with_digest=True):
-    """Create dataset ``name`` and write this rank's rows. Collective."""
+def _write_global(f, name, local, offset, total, unit, desc, comm, rows=None):
+    """Create dataset ``name`` and write this rank's rows. Collective.
+
+    rows : int64[writers + 1], the writers' row offsets, to store the digests with (None:
+    no digests)."""
     tail = local.shape[1:]
     dset = f.create_dataset(name, shape=(total, *tail), dtype=local.dtype)
     dset.attrs["unit"] = unit
     dset.attrs["description"] = desc
-    if with_digest:  # attributes are collective metadata: every rank sets the same values
-        counts = comm.allgather(int(local.shape[0]))
-        dset.attrs["digest_rows"] = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+    if rows is not None:  # attributes are collective metadata: every rank sets the same
+        dset.attrs["digest_rows"] = rows
         dset.attrs["digests"] = comm.allgather(digest(local))
     n = local.shape[0]
     xfer = h5py.h5p.create(h5py.h5p.DATASET_XFER)
@@ -92,8 +94,10 @@ def write_snapshot(path, comm, fields: dict, attrs: dict, with_digest: bool = Tr
     path = Path(path)
     tmp = path.with_name(path.name + ".tmp")
     n = len(fields["id"])
-    offset = comm.exscan(n) or 0
-    total = comm.allreduce(n)
+    counts = comm.allgather(n)  # the writers' rows, once for every dataset
+    offset, total = sum(counts[:comm.Get_rank()]), sum(counts)
+    rows = (np.concatenate([[0], np.cumsum(counts)]).astype(np.int64) if with_digest
+            else None)
     err = None
     try:
         with h5py.File(tmp, "w", driver="mpio", comm=comm) as f:
@@ -101,7 +105,7 @@ def write_snapshot(path, comm, fields: dict, attrs: dict, with_digest: bool = Tr
                 f.attrs[k] = v
             for name, (unit, desc) in FIELDS.items():
                 _write_global(f, name, np.asarray(fields[name]), offset, total, unit, desc,
-                              comm, with_digest)
+                              comm, rows)
     except OSError as e:  # a full disk shows on every rank of a collective write
         err = e.strerror or str(e).split(",")[0]
     errs = [e for e in comm.allgather(err) if e]

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from mpi4py import MPI
 
+from pulph.geometry import wrap_periodic
 from pulph.parallel.slabs import owner_of
 
 TAG_TO_RIGHT = 11
@@ -69,10 +70,7 @@ class Slabs:
     def wrap(self, pos):
         """Wrap x into [lo, hi) in place when periodic."""
         if self.periodic:
-            x = pos[:, 0]
-            x -= self.length * np.floor((x - self.lo) / self.length)
-            # floor can leave x == hi after round-off
-            x[x >= self.hi] -= self.length
+            wrap_periodic(pos[:, 0], self.lo, self.length)
 
     def migrate(self, ids, floats):
         """Send each owned particle to the rank whose slab holds it. Collective.

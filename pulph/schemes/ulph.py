@@ -120,6 +120,9 @@ class UlphEsdt(Scheme):
                                               ("gradu", "velocity_gradient", p.gradu)) if on]
         # with no diffusion, shifting or velocity diffusion, prepare computes nothing
         plan = [Loop("prepare", what, self._prepare)] if read else []
+        if self.evolves_mass:
+            plan.insert(0, Loop("rho_src", "the density of each row's particle",
+                                self._source_density))
         if read:
             plan.append(Exchange(tuple(read), "the rates read the neighbours' values"))
         terms = ", ".join(w for w, on in (
@@ -134,6 +137,14 @@ class UlphEsdt(Scheme):
     def _esdt_rows(self, nb):
         loc = nb.loc
         ulph.esdt_rows(nb.pairs, loc.pos, loc.cls, loc.esdt_row)
+
+    def _source_density(self, nb):
+        """rho_src: rho on owned and halo rows, on a ghost its source's rho (without the
+        hydrostatic correction), so that the mass flux through a wall is antisymmetric."""
+        loc = nb.loc
+        b = loc.n_own + loc.n_halo
+        loc.rho_src[:b] = loc.rho[:b]
+        nb.copy_to_ghosts(loc.rho_src)
 
     def _gradu(self, loc):
         """<grad u> where the velocity diffusion reads it, else a placeholder."""
