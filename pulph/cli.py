@@ -79,11 +79,20 @@ def main(argv=None) -> int:
     from mpi4py import MPI
 
     from pulph.log import setup
+    from pulph.parallel.launch import h5py_error, launch_error
 
     comm = MPI.COMM_WORLD
     rank = comm.Get_rank()
     setup(rank, comm.Get_size(), verbose=argv is not None and "-v" in argv)
+    bad_launch = launch_error(comm.Get_size())
+    if bad_launch is not None:  # each process is alone: the launcher's rank 0 says it
+        if bad_launch[1]:
+            sys.stderr.write(f"pulph: error: {bad_launch[0]}\n")
+        return 2
     try:
+        no_mpi_io = h5py_error(comm.Get_size())
+        if no_mpi_io:
+            raise ConfigError(no_mpi_io)
         args = parser().parse_args(argv)
         if args.list:
             from pulph.case import available_cases

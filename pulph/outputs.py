@@ -139,6 +139,7 @@ class Outputs:
         if self.out_dir is None:
             return
         name = f"snapshot_{len(self.snapshots):05d}.h5"
+        self.flush_diagnostics(sim)
         write_snapshot(self.out_dir / name, sim.comm, self.state_fields(sim),
                        self.state_attrs(sim))
         self.snapshots.append((name, sim.t, sim.step_count, sim.n_total))
@@ -150,9 +151,16 @@ class Outputs:
         self.checkpoints.done()
         if self.out_dir is None:
             return
+        self.flush_diagnostics(sim)
         write_snapshot(self.out_dir / restart.CHECKPOINT, sim.comm, self.state_fields(sim),
                        self.state_attrs(sim))
         log.info("checkpoint at step %d, t=%.6g s", sim.step_count, sim.t)
+
+    def flush_diagnostics(self, sim):
+        """Write every diagnostics row so far before a state file: a state must never be
+        ahead of the diagnostics on disk, or a resume from it would find rows missing
+        between the last flush and the state's time, for good."""
+        collective_write(sim.comm, self.diag.flush)
 
     # ---------------------------------------------------------------- schedule
     def start(self, sim):
@@ -180,7 +188,7 @@ class Outputs:
         if self.out_dir is not None and (not self.snapshots
                                          or self.snapshots[-1][2] != sim.step_count):
             self.snapshot(sim)
-        collective_write(sim.comm, self.diag.flush)
+        self.flush_diagnostics(sim)
 
     # ------------------------------------------------------------------ restore
     def restore(self, sim, path: Path):

@@ -118,6 +118,8 @@ def dry_run(case: Case, comm) -> int:
     lines = plan_lines(sim)
     if comm.Get_rank() == 0:
         sys.stdout.write("\n".join(lines) + "\n")
+        for caution in sim.scheme.cautions():
+            log.warning("%s", caution)
     return 0
 
 
@@ -171,17 +173,15 @@ def _run_claimed(sim, out, steps, resume_from, checkpoint_minutes, threads) -> i
     from pulph.io import OutputError
     from pulph.simulation import Stopped, Unstable
 
-    case, comm = sim.case, sim.comm
+    comm = sim.comm
     if resume_from is not None:
         sim.restore(resume_from)
     sim.outputs.checkpoints.wall = 60.0 * checkpoint_minutes
     for line in plan_lines(sim):
         log.info(line)
-    tuned = getattr(sim.scheme, "tuned_h_dx", None)
-    if tuned and abs(case.scheme.h_dx - tuned) > 1e-9 and comm.Get_rank() == 0:
-        log.warning("the %s defaults are tuned at h = %gdx; at h = 1.6dx and 2dx the "
-                    "standing wave's Em error was 20 to 140 times larger (docs/method.md, "
-                    "error against cost)", case.scheme.name, tuned)
+    if comm.Get_rank() == 0:
+        for caution in sim.scheme.cautions():
+            log.warning("%s", caution)
     log.info("output in %s, %d Numba thread(s) per rank", out, threads)
     try:
         with _stop_on_signals(sim):

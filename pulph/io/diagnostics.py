@@ -8,18 +8,21 @@ kinetic_energy         J/m     E_k = sum 1/2 m |u|^2
 potential_energy       J/m     E_p = sum m g y (relative to y = 0)
 compressible_energy    J/m     E_c = sum m c0^2 [ln(rho/rho0) + rho0/rho - 1]
 mechanical_energy      J/m     E_k + (E_p - E_p(0)) + (E_c - E_c(0))
-n_particles            -       total fluid particles
+n_particles            -       particles, counted over the ranks at each sample
+total_mass             kg/m    sum m over the ranks at each sample
 wall_time              s       cumulative seconds spent stepping (JIT excluded)
 elevation              m       float64[samples, probes], free-surface elevation
                                eta = Y(t) - Y(0) at each probe (physics/probes.py);
                                attribute ``probe_x`` [m]; only when the case has probes
 =====================  ======  ==================================================
 
-Root attribute ``config``: the resolved parameters as a JSON string.
+Root attributes: ``config``, the resolved parameters as a JSON string; ``e0``, (Ek, Ep,
+Ec) at t = 0 [J/m]; ``E0`` = Em(0) = Ek(0) [J/m], the normalisation of the tools.
 
 The file is rewritten whole under a temporary name and moved into place
 (``os.replace``), so a reader, or a run stopped at any moment, always finds a
-valid file holding every sample written so far.
+valid file holding every sample written so far. The run writes it at least every two
+seconds of wall time and before every snapshot and checkpoint (outputs.py).
 """
 
 from __future__ import annotations
@@ -31,7 +34,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from pulph.io import writing
+from pulph.io import OutputError, check_space, h5_file, writing
 
 COLUMNS = {
     "time": ("s", "simulated time"),
@@ -78,12 +81,16 @@ class Diagnostics:
         if not self.is_root or self.path is None:
             return
         tmp = self.path.with_name(self.path.name + ".tmp")
+        space = check_space(self.path, 8 * len(self.rows["time"]) * (len(self.rows) + len(
+            self.probes)) + len(self.config_json))
+        if space:
+            raise OutputError(space)
         with writing(self.path, tmp):
             self._write(tmp)
             os.replace(tmp, self.path)
 
     def _write(self, tmp: Path) -> None:
-        with h5py.File(tmp, "w") as f:
+        with h5_file(tmp, "w") as f:
             f.attrs["config"] = self.config_json
             # the normalisation: (Ek, Ep, Ec) at t = 0 and E0 = Em(0) = Ek(0) [J/m], kept
             # with the rows so that a file that starts later (a resume) still has it

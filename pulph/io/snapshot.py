@@ -36,7 +36,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from pulph.io import OutputError, writing
+from pulph.io import OutputError, check_space, h5_file, writing
 
 FIELDS = {
     "id": ("1", "global lattice index"),
@@ -98,9 +98,15 @@ def write_snapshot(path, comm, fields: dict, attrs: dict, with_digest: bool = Tr
     offset, total = sum(counts[:comm.Get_rank()]), sum(counts)
     rows = (np.concatenate([[0], np.cumsum(counts)]).astype(np.int64) if with_digest
             else None)
+    row_bytes = sum(np.asarray(fields[k]).itemsize * int(np.prod(np.shape(fields[k])[1:]))
+                    for k in FIELDS)
+    space = comm.bcast(check_space(path, total * row_bytes + len(str(attrs)))
+                       if comm.Get_rank() == 0 else None, root=0)
+    if space:
+        raise OutputError(space)
     err = None
     try:
-        with h5py.File(tmp, "w", driver="mpio", comm=comm) as f:
+        with h5_file(tmp, "w", driver="mpio", comm=comm) as f:
             for k, v in attrs.items():
                 f.attrs[k] = v
             for name, (unit, desc) in FIELDS.items():

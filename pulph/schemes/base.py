@@ -112,6 +112,11 @@ class Scheme:
         s = self.scene
         return time_step(self.options.cfl, s.h, s.c0, s.nu, float(np.hypot(*s.gravity)))
 
+    def cautions(self) -> list[str]:
+        """Warnings for the start of a run: option values inside the allowed ranges that
+        the measurements found wanting (none by default)."""
+        return []
+
     def describe(self) -> list[str]:
         """Lines for --dry-run: the options, then the plans."""
         opts = ", ".join(f"{k}={v}" for k, v in asdict(self.options).items())

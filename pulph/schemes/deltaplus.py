@@ -26,6 +26,18 @@ class DeltaPlusSPH(Scheme):
 
     name = "delta-plus-sph"
     Options = DeltaPlusOptions
+    # the smallest h/dx at which the inviscid standing wave held to 2T at H/50 and H/100
+    # (docs/results.md, smoothing length and energy); below it the run went unstable and at
+    # 1.0dx created energy first
+    holds_h_dx = 1.3
+
+    def cautions(self):
+        if self.options.h_dx >= self.holds_h_dx - 1e-9:
+            return []
+        return [f"{self.name} at h = {self.options.h_dx:g}dx is below "
+                f"{self.holds_h_dx:g}dx: on the inviscid standing wave it went unstable "
+                "within 2 periods at 1.0-1.2dx, and at 1.0dx it created energy first "
+                "(Em 1.94 E0 at H/50); use h_dx >= 1.3 (docs/results.md)"]
 
     def __init__(self, options, scene):
         super().__init__(options, scene)

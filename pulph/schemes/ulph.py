@@ -56,6 +56,13 @@ class UlphEsdt(Scheme):
     esdt = True
     tuned_h_dx = 1.35  # the smoothing length the defaults were measured at
 
+    def cautions(self):
+        if abs(self.options.h_dx - self.tuned_h_dx) < 1e-9:
+            return []
+        return [f"the {self.name} defaults are tuned at h = {self.tuned_h_dx:g}dx; at "
+                "h = 1.6dx and 2dx the standing wave's Em error was 20 to 140 times larger "
+                "(docs/method.md, error against cost)"]
+
     def __init__(self, options, scene):
         super().__init__(options, scene)
         o, s = options, scene

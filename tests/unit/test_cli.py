@@ -186,3 +186,58 @@ def test_a_signal_to_mpirun_checkpoints_every_rank(tmp_path, signame, status):
         assert proc.returncode != 0
     res = run(["--resume", str(out), "--steps", "2"], timeout=60)
     assert res.returncode == 0, res.stderr
+
+
+def test_a_launcher_that_does_not_match_the_mpi_is_one_line(tmp_path):
+    """Two processes started the way MPICH's mpiexec or srun start them (PMI_SIZE=2,
+    PMI_RANK=i) while mpi4py is built for Open MPI: each comes up alone, as rank 0 of one.
+    Without the check both would run the same case into the same folder. Now each exits 2
+    before any work, the launcher's rank 0 says why in one line, and nothing is written."""
+    out = tmp_path / "run"
+    cmd = [sys.executable, "-m", "pulph", "standing_wave", "--set", "dx=0.05", "--out",
+           str(out)]
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("OMPI_", "PMIX_"))}
+    procs = [subprocess.Popen(cmd, cwd=ROOT, env=dict(env, PMI_SIZE="2", PMI_RANK=str(i)),
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+             for i in range(2)]
+    results = [(p.wait(timeout=60), p.stderr.read()) for p in procs]
+    assert [rc for rc, _ in results] == [2, 2], results
+    lines = [ln for _, err in results for ln in err.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith("pulph: error: the launcher started 2 "
+                                                   "processes (PMI_SIZE)"), lines
+    assert not out.exists()
+
+
+def test_launch_checks():
+    from pulph.parallel.launch import h5py_error, launch_error, launched_size
+
+    assert launched_size({}) is None
+    assert launched_size({"SLURM_STEP_NUM_TASKS": "1", "SLURM_PROCID": "0"}) is None
+    assert launched_size({"OMPI_COMM_WORLD_SIZE": "4", "OMPI_COMM_WORLD_RANK": "3"}) == (
+        4, 3, "OMPI_COMM_WORLD_SIZE")
+    assert launch_error(4, {"OMPI_COMM_WORLD_SIZE": "4"}) is None
+    msg, speaks = launch_error(1, {"SLURM_STEP_NUM_TASKS": "8", "SLURM_PROCID": "5"})
+    assert "started 8 processes" in msg and not speaks
+    assert h5py_error(1) is None and h5py_error(2) is None  # this machine's h5py has MPI
+
+
+def test_an_h5py_without_mpi_is_named(monkeypatch):
+    import h5py
+
+    from pulph.parallel.launch import h5py_error
+
+    monkeypatch.setattr(h5py, "get_config", lambda: type("C", (), {"mpi": False})())
+    assert h5py_error(1) is None and "h5py is built without MPI" in h5py_error(2)
+
+
+@pytest.mark.parametrize("sets,warned", [(["--set", "h_dx=1.0"], True),
+                                         (["--set", "h_dx=1.2"], True),
+                                         (["--set", "h_dx=1.3"], False),
+                                         ([], False)])
+def test_a_smoothing_length_known_to_fail_is_warned_about(sets, warned):
+    """delta-plus-SPH below h = 1.3dx went unstable on the inviscid standing wave within 2T,
+    and at 1.0dx created energy first (issue 14, finding 6; docs/results.md): said at the
+    start of a run and in --dry-run, once."""
+    res = run(["standing_wave", "--set", "dx=0.05", *sets, "--dry-run"], ranks=2)
+    assert res.returncode == 0, res.stderr
+    assert res.stderr.count("is below 1.3dx") == (1 if warned else 0), res.stderr

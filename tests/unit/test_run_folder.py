@@ -190,5 +190,9 @@ def test_kill_9_of_one_rank_then_resume(tmp_path):
     res = run(["--resume", str(out), "--steps", "5"], timeout=90)
     assert res.returncode == 0, res.stderr
     assert "taking over the lock" in res.stderr and not (out / ".pulph.lock").exists()
+    assert "history before" not in res.stderr, res.stderr
     with h5py.File(out / "diagnostics.h5") as f:
-        assert np.all(np.diff(f["time"][()]) > 0)
+        gaps = np.diff(f["time"][()])
+    # every sample is there: the diagnostics reach each state file before it is written,
+    # so the resumed state never lies beyond the rows on disk (the last row may be closer)
+    assert np.all(gaps > 0) and gaps.max() < 1.01 * np.median(gaps), gaps
