@@ -64,3 +64,19 @@ def wrap_periodic(coord: np.ndarray, lo: float, length: float) -> None:
     """Wrap a coordinate column into [lo, lo + length) in place (a periodic axis)."""
     coord -= length * np.floor((coord - lo) / length)
     coord[coord >= lo + length] -= length  # floor can leave coord == hi after round-off
+
+
+def crossed_walls(box: Box, pos: np.ndarray) -> tuple[np.ndarray, list]:
+    """Rows of ``pos`` float64[n, DIM] [m] beyond a wall side of ``box`` (the fluid crossed
+    it), and for each such row the side's name."""
+    rows, names = [], []
+    for side, (axis, end) in SIDES.items():
+        if box.sides[side] not in ("slip", "noslip"):
+            continue
+        w = (box.lo, box.hi)[end][axis]
+        out = np.flatnonzero(pos[:, axis] > w if end else pos[:, axis] < w)
+        rows.append(out)
+        names += [side] * len(out)
+    if not rows:
+        return np.zeros(0, np.int64), []
+    return np.concatenate(rows), names

@@ -22,7 +22,7 @@ from mpi4py import MPI
 
 from pulph.case import Case
 from pulph.config import ConfigError
-from pulph.geometry import DIM, wrap_periodic
+from pulph.geometry import DIM, crossed_walls, wrap_periodic
 from pulph.initial import balanced_slab_bounds, own_particles
 from pulph.integrator import RK4
 from pulph.io import OutputError
@@ -32,8 +32,9 @@ from pulph.parallel.collectives import gather_by_id, max_over_ranks, sum_over_ra
 from pulph.parallel.comm import first_error
 from pulph.parallel.exchange import Slabs
 from pulph.parallel.slabs import balanced_bounds, imbalance
-from pulph.physics.walls import reflect_escaped
+from pulph.physics.wallforce import spring, wall_repulsion
 from pulph.schemes import Scene
+from pulph.solids import box_walls, wall_layers
 from pulph.warmup import warm_up
 
 log = logging.getLogger(__name__)
@@ -90,10 +91,15 @@ class Simulation:
         self.evolve_mass = self.scheme.evolves_mass
         self.integrator = RK4()
         self.t, self.step_count, self.wall = 0.0, 0, 0.0
-        self.walls = box.walls()
+        # the walls: mirror ghosts of the fluid, or fixed particles behind the wall planes
+        dummy = choice.options.walls == "dummy"
+        self.walls = [] if dummy else box.walls()
+        self.solids = (box_walls(box, case.dx, wall_layers(self.h, case.dx), case.rho0)
+                       if dummy else None)
         self.nb = Neighbourhood(self.slabs, self.walls, self.gravity, case.rho0, case.c0,
                                 self.h, self.scheme.fields(),
-                                (case.lo[1], case.hi[1]) if box.periodic(1) else None)
+                                (case.lo[1], case.hi[1]) if box.periodic(1) else None,
+                                solids=self.solids)
         self.probes = np.asarray(case.probes if self.has_free_surface else (), np.float64)
         if len(self.probes):  # the probes read the classes: classify the initial state
             self._begin_step()
@@ -109,7 +115,6 @@ class Simulation:
         self.outputs = Outputs(self, out_dir)
         self.n_steps = step_count_to(case.t_end, self.dt)
         self.stop_signal = 0  # set (to a signal number) by a signal handler
-        self.reflections = 0  # particles put back through a mirror wall (this rank)
         self._requests = (False, 0)
 
     @property
@@ -156,6 +161,9 @@ class Simulation:
         if stage == 0:
             self._classify()
         dpos, dvel, drho, dmass = self.scheme.rates(self.nb, vel)
+        if self.nb.has_walls:  # docs/method.md §6.3
+            wall_repulsion(self.nb.pairs, self.nb.loc.pos, self.nb.loc.solid,
+                           *spring(self.case.dx, self.h, self.case.c0), dvel)
         dvel += self.gravity
         if self.case.body_force is not None:  # a(x, y, t) [m/s^2] beyond gravity
             t = self.t + self.integrator.TIMES[stage] * self.dt
@@ -189,13 +197,11 @@ class Simulation:
         self.pos, self.vel, self.rho, self.mass = self.integrator.step(y0, self._rates, dt)
         self.t += dt
         self.step_count += 1
-        for axis, w, _ in self.walls:  # before the check: a bounce is not an instability
-            self.reflections += reflect_escaped(axis, w, w == self.case.lo[axis], self.pos,
-                                                self.vel)
         self._check(y0[0])
 
     def _check(self, p0):
-        """Stop collectively with where and when if the state left the valid range."""
+        """Stop collectively with where and when if the state left the valid range, or a
+        particle crossed a wall (the boundary failed: no net puts it back)."""
         msg = None
         if len(self.rho):
             disp = np.sqrt(np.sum((self.pos - p0) ** 2, axis=1))
@@ -210,6 +216,15 @@ class Simulation:
                        f"rho={self.rho[i]:.6g} kg/m^3, mass {self.mass[i]:.4g} kg/m and moved "
                        f"{disp[i]:.3g} m in one step (at most {limit:.3g} m, half the "
                        f"neighbour skin; the case's mach={self.case.mach:g} bounds it)")
+        rows, sides = crossed_walls(self.case.box, self.pos)
+        if msg is None and len(rows):
+            i = int(rows[0])
+            msg = (f"particle id {self.ids[i]} crossed the {sides[0]} wall in step "
+                   f"{self.step_count} (t={self.t:.6g} s): from ({p0[i, 0]:.4g}, "
+                   f"{p0[i, 1]:.4g}) m to ({self.pos[i, 0]:.4g}, {self.pos[i, 1]:.4g}) m at "
+                   f"({self.vel[i, 0]:.3g}, {self.vel[i, 1]:.3g}) m/s"
+                   + (f"; {len(rows)} particles crossed in this step" if len(rows) > 1
+                      else ""))
         verdict = first_error(self.comm, msg)
         if verdict is not None:
             raise Unstable(verdict)
@@ -259,10 +274,6 @@ class Simulation:
             with contextlib.suppress(OutputError):
                 self.outputs.diag.flush()
         self.outputs.finish(self)
-        bounced = total(self.comm, self.reflections)
-        if bounced and self.rank == 0:
-            log.warning("%d particle crossing(s) of a mirror wall were put back by "
-                        "reflection (physics/walls.py: reflect_escaped)", bounced)
 
     def gather(self):
         """Collective: all particles on every rank, sorted by id (tests, small runs)."""

@@ -84,25 +84,6 @@ def ghost_key(ids, kinds):
     return ids.astype(np.int64) * KINDS + kinds
 
 
-def reflect_escaped(axis, wall, inside_above, pos, vel) -> int:
-    """Put back a particle that crossed a mirror wall in one step; returns how many.
-
-    A safety net, not a boundary condition: the mirror ghosts stop the fluid, but at a
-    violent impact (the dam-break front at the far wall) a particle may pass the wall plane
-    within one step, and behind it its own ghost would push it further out. Such a particle
-    is reflected in the plane with its normal velocity reversed (an elastic bounce, so the
-    kinetic energy is kept). In place on ``pos``, ``vel`` float64[n, 2] [m, m/s].
-
-    inside_above : the fluid side is coordinate > wall (a left or bottom wall).
-    """
-    d = pos[:, axis] - wall
-    out = np.flatnonzero(d < 0.0) if inside_above else np.flatnonzero(d > 0.0)
-    if len(out):
-        pos[out, axis] = 2.0 * wall - pos[out, axis]
-        vel[out, axis] = -vel[out, axis]
-    return len(out)
-
-
 def mirror_matrix(axis, m):
     """Ghost symmetric matrix S M S for rows (xx, xy, yy): the off-diagonal changes sign."""
     out = m.copy()

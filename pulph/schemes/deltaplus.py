@@ -49,7 +49,8 @@ class DeltaPlusSPH(Scheme):
                                           float(o.delta), float(self.mu))
 
     def fields(self):
-        return [*super().fields(), Field("gradrho", (2,), doc="<grad rho>^L [kg/m^4]"),
+        return [*super().fields(), Field("gradrho", (2,), doc="<grad rho>^L [kg/m^4]",
+                                            wall="hydrostatic"),
                 Field("du", (2,), doc="shifting velocity [m/s]")]
 
     def stage_plan(self):
