@@ -34,9 +34,6 @@ class Params:
     snapshots: float = param(0.05, "s", "snapshot interval; 0 = start and end", lo=0.0)
     lattice: str = param("square", "", "initial particle lattice (square is unstable under "
                          "pressure at h = 1.35dx)", choices=LATTICES)
-    tank: float = param(3.0, "a", "tank height in column widths: the side walls reach it "
-                        "(the run-up jet at the far wall climbs above 2a); the top is open",
-                        lo=2.0)
 
 
 # what --resume may change: the run's length and output schedule, not the flow
@@ -47,8 +44,8 @@ def build(p: Params) -> Case:
     """The collapse of a column of width a and height 2a."""
     a = p.width
     return Case(
-        name="dam_break", lo=(0.0, 0.0), hi=(4.0 * a, p.tank * a), dx=p.dx,
-        fluid=lambda x, y: (x < a) & (y < 2.0 * a),
+        name="dam_break", lo=(0.0, 0.0), hi=(4.0 * a, 2.0 * a), dx=p.dx,
+        fluid=lambda x, y: x < a,
         velocity=lambda x, y: (0.0 * x, 0.0 * x),
         pressure=lambda x, y: RHO0 * G * (2.0 * a - y),
         boundaries={"left": "slip", "right": "slip", "bottom": "slip", "top": "open"},

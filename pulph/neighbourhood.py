@@ -13,8 +13,6 @@ from __future__ import annotations
 import numpy as np
 
 from pulph.neighbours.cells import neighbour_lists
-from pulph.parallel.slabs import owner_of
-from pulph.physics.dummy import WallCoefs, wall_state
 from pulph.physics.groups import Pairs
 from pulph.physics.walls import (
     MIRROR_X,
@@ -27,9 +25,8 @@ from pulph.physics.walls import (
 )
 from pulph.state import Field, GhostLayer, Local
 
-# the per-row fields of fixed wall particles: which rows are walls, and their velocity matrix
-WALL_FIELDS = (Field("solid", (), np.int8, doc="1 on a fixed wall row"),
-               Field("refl", (3,), doc="wall velocity matrix S (xx, xy, yy)"))
+# which rows are wall rows (mirror ghosts), for the wall spring (physics/wallforce.py)
+WALL_FIELD = Field("solid", (), np.int8, doc="1 on a mirror-ghost (wall) row")
 
 
 class Neighbourhood:
@@ -39,34 +36,17 @@ class Neighbourhood:
     gravity float64[2] [m/s^2], rho0 [kg/m^3], c0 [m/s] (ghost pressure); h [m];
     fields : the extra state.Field specs the run's loops read; periodic_y : (lo, hi) [m]
     of a periodic y axis, or None (its images are made on each rank: the slabs cut x only).
-    solids : solids.WallParticles, the fixed wall particles (every rank holds those of its
-    slab as rows after its own), or None.
     """
 
-    def __init__(self, slabs, walls, gravity, rho0, c0, h, fields=(), periodic_y=None,
-                 solids=None):
+    def __init__(self, slabs, walls, gravity, rho0, c0, h, fields=(), periodic_y=None):
         self.slabs, self.walls, self.periodic_y = slabs, walls, periodic_y
         self.gravity, self.rho0, self.c0, self.h = gravity, rho0, c0, h
-        self.solids = solids if solids is not None and len(solids) else None
-        # wall rows are flagged (``solid``) for the wall repulsion: fixed wall particles or
-        # mirror ghosts
-        self.has_walls = self.solids is not None or bool(walls)
-        self.fields = tuple(fields) + (WALL_FIELDS if self.has_walls else ())
+        self.has_walls = bool(walls)
+        self.fields = tuple(fields) + ((WALL_FIELD,) if self.has_walls else ())
         self.loc: Local | None = None
         self.plan = None
         self.pairs: Pairs | None = None
-        self.wall_pairs: Pairs | None = None  # lists of the owned and wall rows
         self.radius = 0.0
-        self._held_walls = (None, None)  # (slab bounds, indices into solids) of this rank
-
-    def _walls_held(self):
-        """Indices of the wall particles in this rank's slab (kept while bounds stay)."""
-        bounds = tuple(self.slabs.bounds)
-        if self._held_walls[0] != bounds:
-            x = self.solids.pos[:, 0]
-            self._held_walls = (bounds, np.flatnonzero(
-                owner_of(x, self.slabs.bounds) == self.slabs.rank).astype(np.int64))
-        return self._held_walls[1]
 
     def build(self, ids, pos, mass, radius):
         """Halo plan, ghost layers and neighbour lists within ``radius`` [m]. Collective.
@@ -75,22 +55,16 @@ class Neighbourhood:
         (already migrated to this slab).
         """
         slabs = self.slabs
-        n_own = len(ids)
-        if self.solids is not None:  # this slab's wall rows follow the owned rows
-            held = self._walls_held()
-            ids = np.concatenate([ids, self.solids.ids[held]])
-            pos = np.concatenate([pos, self.solids.pos[held]])
-            mass = np.concatenate([mass, self.solids.mass[held]])
-        n_held = len(ids)
         plan = slabs.plan(pos[:, 0])
         self.plan = plan
+        n_own = len(ids)
         halo_ids = slabs.exchange(plan, ids)
         halo_pos = slabs.exchange(plan, pos, shift_col0=True)
         halo_mass = slabs.exchange(plan, mass)
         # image layers: periodic-y copies of the owned and halo rows near the y faces, then
         # mirror ghosts of any earlier row within the radius of each wall
         layers = []
-        row = n_held + plan.n_recv
+        row = n_own + plan.n_recv
         cur_pos = np.concatenate([pos, halo_pos])
         cur_kind = np.zeros(row, np.int64)  # image bits of each row (0 = real particle)
         cur_ids = np.concatenate([ids, halo_ids])
@@ -117,39 +91,20 @@ class Neighbourhood:
             gpos[:, axis] = 2.0 * w - gpos[:, axis]
             add(GhostLayer(axis, w, no_slip, src, row), gpos,
                 MIRROR_X if axis == 0 else MIRROR_Y)
-        loc = Local(n_own, plan.n_recv, row - n_held - plan.n_recv, self.fields,
-                    n_wall=n_held - n_own)
+        loc = Local(n_own, plan.n_recv, row - n_own - plan.n_recv, self.fields)
         loc.layers = layers
         loc.ids[:] = cur_ids
         loc.key[:] = ghost_key(cur_ids, cur_kind)
         loc.pos[:] = cur_pos
-        loc.mass[:n_held] = mass
-        loc.mass[n_held:n_held + plan.n_recv] = halo_mass
+        loc.mass[:n_own] = mass
+        loc.mass[n_own:n_own + plan.n_recv] = halo_mass
         self.loc = loc
         self.radius = radius
-        if self.solids is not None:
-            self._fill_wall_rows(loc, cur_ids)
-        for g in layers:  # mirror ghosts are wall rows too (not the periodic images)
+        for g in layers:  # mirror ghosts are wall rows (the periodic images are not)
             if not g.shift:
                 loc.solid[g.first:g.first + len(g.src)] = 1
-        # the wall rows need lists too (their state is gathered from the fluid)
-        start, index = neighbour_lists(n_held, loc.pos, radius, loc.key)
+        start, index = neighbour_lists(n_own, loc.pos, radius, loc.key)
         self.pairs = Pairs(n_own, start, index, self.h)
-        self.wall_pairs = Pairs(n_held, start, index, self.h)
-
-    def _fill_wall_rows(self, loc, ids):
-        """The fixed fields of the wall rows (held, halo and images): which rows are walls,
-        their velocity matrix and the declared wall values of the scheme's fields."""
-        from pulph.solids import WALL_ID0
-
-        wall = ids >= WALL_ID0
-        loc.solid[:] = wall
-        rows = np.flatnonzero(wall)
-        loc.refl[rows] = self.solids.refl[ids[rows] - WALL_ID0]
-        loc.rho[rows] = self.rho0
-        for f in self.fields:
-            if f.wall == "hydrostatic":
-                getattr(loc, f.name)[rows] = self.rho0 * self.gravity / self.c0 ** 2
 
     def refresh_state(self, pos, vel, rho, mass=None):
         """Owned stage state into the local rows; halo by exchange; ghosts by mirroring.
@@ -159,26 +114,13 @@ class Neighbourhood:
         """
         loc, n = self.loc, self.loc.n_own
         loc.pos[:n], loc.vel[:n], loc.rho[:n] = pos, vel, rho
-        if mass is not None:
-            loc.mass[:n] = mass
-        a = loc.n_held  # the held rows go out: the owned ones and (stale here) the walls'
-        cols = [loc.pos[:a], loc.vel[:a], loc.rho[:a]] + ([] if mass is None
-                                                          else [loc.mass[:a]])
+        cols = [pos, vel, rho] if mass is None else [pos, vel, rho, mass]
         recv = self.slabs.exchange(self.plan, np.column_stack(cols), shift_col0=True)
-        b = a + self.plan.n_recv
+        a, b = n, n + self.plan.n_recv
         loc.pos[a:b], loc.vel[a:b], loc.rho[a:b] = recv[:, 0:2], recv[:, 2:4], recv[:, 4]
         if mass is not None:
+            loc.mass[:n] = mass
             loc.mass[a:b] = recv[:, 5]
-        if self.solids is not None:  # the walls from this stage's fluid, then to the halo
-            coefs = WallCoefs(float(self.c0), float(self.rho0), float(self.gravity[0]),
-                              float(self.gravity[1]))
-            wall_state(self.wall_pairs, n, a, loc.particles(), loc.solid, loc.refl, coefs,
-                       loc.rho, loc.vel)
-            recv = self.slabs.exchange(self.plan, np.column_stack([loc.vel[:a],
-                                                                   loc.rho[:a]]))
-            wall = loc.solid[a:b] == 1
-            loc.vel[a:b][wall] = recv[wall, 0:2]
-            loc.rho[a:b][wall] = recv[wall, 2]
         for g in loc.layers:
             s, e = g.first, g.first + len(g.src)
             if g.shift:  # a periodic image: the same particle, shifted
@@ -203,7 +145,7 @@ class Neighbourhood:
         fields : sequence of (name, ghost rule) (rules: physics.walls.GHOST_RULES). Layers
         are filled in order, so corner ghosts mirror the ghosts of an earlier layer.
         """
-        loc, n = self.loc, self.loc.n_held
+        loc, n = self.loc, self.loc.n_own
         arrays = [getattr(loc, name) for name, _ in fields]
         if not arrays:
             return

@@ -34,7 +34,6 @@ from pulph.parallel.exchange import Slabs
 from pulph.parallel.slabs import balanced_bounds, imbalance
 from pulph.physics.wallforce import spring, wall_repulsion
 from pulph.schemes import Scene
-from pulph.solids import box_walls, wall_layers
 from pulph.warmup import warm_up
 
 log = logging.getLogger(__name__)
@@ -91,15 +90,10 @@ class Simulation:
         self.evolve_mass = self.scheme.evolves_mass
         self.integrator = RK4()
         self.t, self.step_count, self.wall = 0.0, 0, 0.0
-        # the walls: mirror ghosts of the fluid, or fixed particles behind the wall planes
-        dummy = choice.options.walls == "dummy"
-        self.walls = [] if dummy else box.walls()
-        self.solids = (box_walls(box, case.dx, wall_layers(self.h, case.dx), case.rho0)
-                       if dummy else None)
+        self.walls = box.walls()
         self.nb = Neighbourhood(self.slabs, self.walls, self.gravity, case.rho0, case.c0,
                                 self.h, self.scheme.fields(),
-                                (case.lo[1], case.hi[1]) if box.periodic(1) else None,
-                                solids=self.solids)
+                                (case.lo[1], case.hi[1]) if box.periodic(1) else None)
         self.probes = np.asarray(case.probes if self.has_free_surface else (), np.float64)
         if len(self.probes):  # the probes read the classes: classify the initial state
             self._begin_step()
@@ -161,7 +155,7 @@ class Simulation:
         if stage == 0:
             self._classify()
         dpos, dvel, drho, dmass = self.scheme.rates(self.nb, vel)
-        if self.nb.has_walls:  # docs/method.md §6.3
+        if self.nb.has_walls:  # the wall spring, docs/method.md §6
             wall_repulsion(self.nb.pairs, self.nb.loc.pos, self.nb.loc.solid,
                            *spring(self.case.dx, self.h, self.case.c0), dvel)
         dvel += self.gravity

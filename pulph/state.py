@@ -1,11 +1,9 @@
-"""Local particle arrays for one time step: owned rows, owned wall rows, halo, ghosts.
+"""Local particle arrays for one time step: owned rows, then halo rows, then ghosts.
 
-Owned rows (0..n_own) are the fluid particles this rank integrates; then the fixed wall
-particles this rank holds (n_wall rows, pulph/solids.py; none with mirror walls); halo
-rows are copies of neighbours' owned and wall rows (within the halo radius of a slab
-face, x-shifted across the periodic seam); ghost rows are mirror images across walls
-and periodic-y images, derived from any earlier row. Only owned rows are written by the
-scheme loops (gather form); wall rows by the wall loop (pulph/physics/dummy.py).
+Owned rows (0..n_own) are integrated; halo rows are copies of neighbours' owned
+particles (within the halo radius of a slab face, x-shifted across the periodic
+seam); ghost rows are mirror images across walls, derived from any earlier row.
+Halo and ghost rows are read-only for the kernels (gather form).
 
 Which arrays exist beyond the particle state is declared by whoever reads them (the
 scheme, the free-surface detection) as :class:`Field` specs: nothing is allocated for a
@@ -30,9 +28,6 @@ class Field:
     dtype: type = np.float64
     fill: float = 0.0
     doc: str = ""
-    # the value on fixed wall rows: "fill" (the fill value) or "hydrostatic" (rho0 g / c0^2,
-    # a density gradient in hydrostatic balance)
-    wall: str = "fill"
 
 
 # the state of every row: global id, neighbour sort key (id * 4 + mirror kind), position
@@ -56,12 +51,11 @@ class GhostLayer:
 
 
 class Local:
-    """Structure of arrays over all local rows (n = n_own + n_wall + n_halo + n_ghost):
-    the STATE fields and the declared extra ``fields``, each an attribute of its name."""
+    """Structure of arrays over all local rows (n = n_own + n_halo + n_ghost): the STATE
+    fields and the declared extra ``fields``, each an attribute of its name."""
 
-    def __init__(self, n_own: int, n_halo: int, n_ghost: int, fields=(), n_wall: int = 0):
+    def __init__(self, n_own: int, n_halo: int, n_ghost: int, fields=()):
         self.n_own, self.n_halo, self.n_ghost = n_own, n_halo, n_ghost
-        self.n_wall = n_wall
         self.layers: list[GhostLayer] = []
         n = self.n
         for f in (*STATE, *fields):
@@ -69,12 +63,7 @@ class Local:
 
     @property
     def n(self) -> int:
-        return self.n_own + self.n_wall + self.n_halo + self.n_ghost
-
-    @property
-    def n_held(self) -> int:
-        """Rows this rank holds and sends to its neighbours: owned fluid and wall rows."""
-        return self.n_own + self.n_wall
+        return self.n_own + self.n_halo + self.n_ghost
 
     def particles(self) -> Particles:
         return Particles(self.pos, self.vel, self.rho, self.mass)

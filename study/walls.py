@@ -2,16 +2,18 @@
 
     python study/walls.py [--dx 0.02] [--only NAME ...]
 
-Variants (delta-plus-SPH defaults, one rank each, two at a time): mirror ghosts or fixed
-dummy particles (Adami et al. 2012), each with and without the short-range wall spring
-(pulph/physics/wallforce.py; "without" sets its range to 0 in this process). Scenes:
+Variants (delta-plus-SPH defaults, one rank each, two at a time): mirror ghosts with and
+without the short-range wall spring (pulph/physics/wallforce.py; "without" sets its range
+to 0 in this process). The fixed dummy particles (Adami et al. 2012) were measured the
+same way at commit 2b0078d (``git checkout 2b0078d``, then this script runs them too) and
+left the code after it: study/results/walls.md. Scenes:
 
 * the hydrostatic tank (dx = 0.04, t sqrt(g/H) = 20): max |p - rho0 g (H - y)| / (rho0 g H)
   below the surface layer, and Ek at the end;
-* the dam break (a = 0.5 m, dx, tank 10a so that the run-up stays below the wall tops,
-  to t sqrt(g/a) = 10, t = 2.26 s): how far it got and why it stopped (a wall crossing or
-  an instability), max (Em - Em(0)) over the energy the column can release
-  (1.5 rho0 g a^3) and the run-up height.
+* the dam break (a = 0.5 m, dx, to t sqrt(g/a) = 10, t = 2.26 s; the mirror walls are
+  whole planes, so the run-up never tops them): how far it got and why it stopped (a
+  wall crossing or an instability), max (Em - Em(0)) over the energy the column can
+  release (1.5 rho0 g a^3) and the run-up height.
 
 Results: study/results/walls.md (and .json).
 """
@@ -28,8 +30,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 OUT = ROOT / "study" / "results" / "walls"
-VARIANTS = {"mirror+spring": ("mirror", True), "mirror": ("mirror", False),
-            "dummy+spring": ("dummy", True), "dummy": ("dummy", False)}
+VARIANTS = {"mirror+spring": ("mirror", True), "mirror": ("mirror", False)}
 RHO0, G, A = 1000.0, 9.81, 0.5
 DEFAULT_RANGE = 0.9  # pulph.physics.wallforce.RANGE_DX, checked in main()
 
@@ -43,14 +44,13 @@ def one(job):
     from pulph.case import build_case
     from pulph.simulation import Simulation, Unstable
 
-    walls, spring = VARIANTS[name]
+    _, spring = VARIANTS[name]
     # the pool reuses its processes: set the range for every job
     wf.RANGE_DX = DEFAULT_RANGE if spring else 0.0
     if scene == "tank":
-        case = build_case("hydrostatic_tank", ["dx=0.04", "tg=20"], [f"walls={walls}"])
+        case = build_case("hydrostatic_tank", ["dx=0.04", "tg=20"])
     else:
-        case = build_case("dam_break", [f"dx={dx}", "tank=10", "t_end=2.26"],
-                          [f"walls={walls}"])
+        case = build_case("dam_break", [f"dx={dx}", "t_end=2.26"])
     sim = Simulation(case, MPI.COMM_SELF, None)
     why = "reached the end"
     top = 0.0
@@ -91,9 +91,10 @@ def main():
         rows = list(ex.map(one, jobs))
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.with_suffix(".json").write_text(json.dumps(rows, indent=1))
+    # the dummy rows were measured at 2b0078d (the code that had them)
     lines = ["# Wall treatments (`python study/walls.py`)", "",
              "delta-plus-SPH defaults, one rank. Tank: dx = 0.04, t sqrt(g/H) = 20. Dam "
-             f"break: a = 0.5 m, dx = {a.dx:g}, tank 10a, to t sqrt(g/a) = 10.", "",
+             f"break: a = 0.5 m, dx = {a.dx:g}, to t sqrt(g/a) = 10.", "",
              "| scene | walls | reached t [s] | result | p error / rho0 g H | Ek end / "
              "rho0 g H^2 L | max (Em-Em0)/release | run-up / a |",
              "|---|---|---|---|---|---|---|---|"]

@@ -1,14 +1,13 @@
 """A short-range wall repulsion that keeps fluid particles out of the walls.
 
-docs/method.md §6.3. Between an owned fluid row i and a wall row w (a fixed wall
-particle or a mirror ghost) closer than the lattice spacing r0 = dx, a spring pushes i
-away from w:
+docs/method.md §6. Between an owned fluid row i and a wall row w (a mirror ghost)
+closer than r0 = RANGE_DX dx, a spring pushes i away from w:
 
-    a_i += omega^2 (r0 - r_iw) (r_i - r_w) / r_iw      for r_iw < r0,   omega = c0 / (4h)
+    a_i += omega^2 (r0 - r_iw) (r_i - r_w) / r_iw      for r_iw < r0,   omega = c0 / (2h)
 
-It is zero for a fluid lattice at rest beside a wall (the nearest wall row is dx away),
-derives from the potential omega^2 (r0 - r)^2 / 2 per unit mass (so it creates no
-energy), and is soft enough for the time step (omega dt <= 0.375 cfl / 1.5 per pair).
+It is zero for a fluid at rest beside a wall (its lowest row is about dx from its own
+image), derives from the potential omega^2 (r0 - r)^2 / 2 per unit mass (so it creates no
+energy), and is soft enough for the time step (omega dt = 0.75 cfl / 1.5 per pair).
 It is what stops the slow, pressure-free drift of a thinning free-surface film into the
 floor, which the continuity equation does not see: such a film spreads as it thins, its
 density stays at rho0, and no pressure builds to hold its lowest particles up.
@@ -37,7 +36,7 @@ def spring(dx: float, h: float, c0: float) -> tuple[float, float]:
 def wall_repulsion(pairs, pos, solid, r0, omega2, acc):
     """Add the repulsion of the wall rows to ``acc`` float64[n_own, 2] [m/s^2].
 
-    pairs : groups.Pairs; pos float64[n, 2] [m]; solid int8[n], 1 on wall rows;
+    pairs : groups.Pairs; pos float64[n, 2] [m]; solid int8[n], 1 on wall (ghost) rows;
     r0 [m] the range (the lattice spacing); omega2 [1/s^2] the spring constant per mass.
     """
     start, index = pairs.start, pairs.index

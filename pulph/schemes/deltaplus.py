@@ -49,8 +49,7 @@ class DeltaPlusSPH(Scheme):
                                           float(o.delta), float(self.mu))
 
     def fields(self):
-        return [*super().fields(), Field("gradrho", (2,), doc="<grad rho>^L [kg/m^4]",
-                                            wall="hydrostatic"),
+        return [*super().fields(), Field("gradrho", (2,), doc="<grad rho>^L [kg/m^4]"),
                 Field("du", (2,), doc="shifting velocity [m/s]")]
 
     def stage_plan(self):

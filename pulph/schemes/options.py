@@ -13,8 +13,6 @@ from dataclasses import dataclass
 
 from pulph.config import ConfigError, param, resolve, split_pairs
 
-WALL_MODELS = ("mirror", "dummy")
-
 
 @dataclass(frozen=True)
 class Common:
@@ -32,10 +30,6 @@ class Common:
                              lo=0.0, hi=100.0)
     u_div_du: bool = param(True, "", "include -u (div du) in momentum")
     free_surface: bool = param(True, "", "free-surface detection (where there is one)")
-    walls: str = param("mirror", "", "wall treatment: mirror ghosts of the fluid, or fixed "
-                       "wall particles with the fluid's pressure continued (dummy, Adami "
-                       "2012)",
-                       choices=WALL_MODELS)
 
 
 def option_names(options_cls) -> list[str]:

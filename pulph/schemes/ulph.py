@@ -149,7 +149,7 @@ class UlphEsdt(Scheme):
         """rho_src: rho on owned and halo rows, on a ghost its source's rho (without the
         hydrostatic correction), so that the mass flux through a wall is antisymmetric."""
         loc = nb.loc
-        b = loc.n_held + loc.n_halo
+        b = loc.n_own + loc.n_halo
         loc.rho_src[:b] = loc.rho[:b]
         nb.copy_to_ghosts(loc.rho_src)
 

@@ -12,18 +12,14 @@ from pulph.simulation import Simulation
 RHO0, G, H = 1000.0, 9.81, 1.0
 
 
-@pytest.mark.parametrize("lid,walls", [(0, "mirror"), (1, "mirror")])
-def test_tank_stays_hydrostatic_to_t20(lid, walls):
+@pytest.mark.parametrize("lid", [0, 1])
+def test_tank_stays_hydrostatic_to_t20(lid):
     """At t sqrt(g/H) = 20: |p - rho0 g (H - y)| <= 2% of rho0 g H below the surface layer,
     and E_k / (rho0 g H^2 L) < 1e-4 (issue 2); also closed by a lid, where the free surface
-    is found because the water does not fill the box; with mirror walls and with fixed
-    wall particles (their pressure continued from the fluid's, hydrostatic part included)."""
-    case = build_case("hydrostatic_tank", ["dx=0.04", "tg=20", f"lid={lid}"],
-                      [f"walls={walls}"])
+    is found because the water does not fill the box."""
+    case = build_case("hydrostatic_tank", ["dx=0.04", "tg=20", f"lid={lid}"])
     sim = Simulation(case, MPI.COMM_SELF, None)
-    assert sim.has_free_surface
-    assert len(sim.walls) == (3 + lid if walls == "mirror" else 0)
-    assert (sim.solids is None) == (walls == "mirror")
+    assert sim.has_free_surface and len(sim.walls) == 3 + lid
     sim.run()
     assert sim.t >= 20 * math.sqrt(H / G) - 1e-9
     p = case.c0**2 * (sim.rho - RHO0)
