@@ -126,6 +126,15 @@ class Case:
         ny = max(2, 2 * round(ly * ax / self.dx**2 / 2.0))
         return ax, ly / ny
 
+    def image_gap(self, axis: int) -> float:
+        """The smallest distance [m] between a point of the initial lattice and its image
+        across a box side normal to ``axis``: twice the offset of the outermost column
+        (x: ax/2, or ax/4 for the hex lattice's alternate rows) or row (y: ay/2)."""
+        ax, ay = self.lattice_spacing()
+        if axis == 1:
+            return ay
+        return ax if self.lattice == "square" else 0.5 * ax
+
     def lattice_shape(self) -> tuple[int, int]:
         """(nx, ny): columns along x and rows along y of the initial lattice."""
         ax, ay = self.lattice_spacing()

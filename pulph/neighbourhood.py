@@ -25,8 +25,9 @@ from pulph.physics.walls import (
 )
 from pulph.state import Field, GhostLayer, Local
 
-# which rows are wall rows (mirror ghosts), for the wall spring (physics/wallforce.py)
-WALL_FIELD = Field("solid", (), np.int8, doc="1 on a mirror-ghost (wall) row")
+# the range of the wall spring on each row (physics/wallforce.py): r0 [m] on a mirror ghost,
+# 0 on every other row
+WALL_FIELD = Field("spring_r0", (), np.float64, doc="wall spring range on a ghost row [m]")
 
 
 class Neighbourhood:
@@ -38,8 +39,11 @@ class Neighbourhood:
     of a periodic y axis, or None (its images are made on each rank: the slabs cut x only).
     """
 
-    def __init__(self, slabs, walls, gravity, rho0, c0, h, fields=(), periodic_y=None):
+    def __init__(self, slabs, walls, gravity, rho0, c0, h, fields=(), periodic_y=None,
+                 spring_r0=None):
         self.slabs, self.walls, self.periodic_y = slabs, walls, periodic_y
+        # the wall spring's range [m] of each wall (index as in ``walls``; 0 = none)
+        self.spring_r0 = list(spring_r0) if spring_r0 is not None else [0.0] * len(walls)
         self.gravity, self.rho0, self.c0, self.h = gravity, rho0, c0, h
         self.has_walls = bool(walls)
         self.fields = tuple(fields) + ((WALL_FIELD,) if self.has_walls else ())
@@ -85,10 +89,12 @@ class Neighbourhood:
                 gpos = cur_pos[src].copy()
                 gpos[:, 1] += shift
                 add(GhostLayer(1, 0.0, False, src, row, shift), gpos, bits)
-        for axis, w, no_slip in self.walls:
+        ranges = []
+        for (axis, w, no_slip), r0 in zip(self.walls, self.spring_r0, strict=True):
             src = np.flatnonzero(np.abs(cur_pos[:, axis] - w) < radius).astype(np.int64)
             gpos = cur_pos[src].copy()
             gpos[:, axis] = 2.0 * w - gpos[:, axis]
+            ranges.append((row, row + len(src), r0))
             add(GhostLayer(axis, w, no_slip, src, row), gpos,
                 MIRROR_X if axis == 0 else MIRROR_Y)
         loc = Local(n_own, plan.n_recv, row - n_own - plan.n_recv, self.fields)
@@ -100,9 +106,8 @@ class Neighbourhood:
         loc.mass[n_own:n_own + plan.n_recv] = halo_mass
         self.loc = loc
         self.radius = radius
-        for g in layers:  # mirror ghosts are wall rows (the periodic images are not)
-            if not g.shift:
-                loc.solid[g.first:g.first + len(g.src)] = 1
+        for a, b, r0 in ranges:  # the mirror ghosts (not the periodic images) push back
+            loc.spring_r0[a:b] = r0
         start, index = neighbour_lists(n_own, loc.pos, radius, loc.key)
         self.pairs = Pairs(n_own, start, index, self.h)
 

@@ -91,9 +91,13 @@ class Simulation:
         self.integrator = RK4()
         self.t, self.step_count, self.wall = 0.0, 0, 0.0
         self.walls = box.walls()
+        # the wall spring's range per wall, from the initial lattice (docs/method.md §6)
+        springs = [spring(case.image_gap(axis), self.h, case.c0) for axis, _, _ in self.walls]
+        self.spring_omega2 = springs[0][1] if springs else 0.0
         self.nb = Neighbourhood(self.slabs, self.walls, self.gravity, case.rho0, case.c0,
                                 self.h, self.scheme.fields(),
-                                (case.lo[1], case.hi[1]) if box.periodic(1) else None)
+                                (case.lo[1], case.hi[1]) if box.periodic(1) else None,
+                                spring_r0=[r0 for r0, _ in springs])
         self.probes = np.asarray(case.probes if self.has_free_surface else (), np.float64)
         if len(self.probes):  # the probes read the classes: classify the initial state
             self._begin_step()
@@ -156,8 +160,8 @@ class Simulation:
             self._classify()
         dpos, dvel, drho, dmass = self.scheme.rates(self.nb, vel)
         if self.nb.has_walls:  # the wall spring, docs/method.md §6
-            wall_repulsion(self.nb.pairs, self.nb.loc.pos, self.nb.loc.solid,
-                           *spring(self.case.dx, self.h, self.case.c0), dvel)
+            wall_repulsion(self.nb.pairs, self.nb.loc.pos, self.nb.loc.spring_r0,
+                           self.spring_omega2, dvel)
         dvel += self.gravity
         if self.case.body_force is not None:  # a(x, y, t) [m/s^2] beyond gravity
             t = self.t + self.integrator.TIMES[stage] * self.dt

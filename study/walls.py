@@ -32,7 +32,7 @@ sys.path.insert(0, str(ROOT))
 OUT = ROOT / "study" / "results" / "walls"
 VARIANTS = {"mirror+spring": ("mirror", True), "mirror": ("mirror", False)}
 RHO0, G, A = 1000.0, 9.81, 0.5
-DEFAULT_RANGE = 0.9  # pulph.physics.wallforce.RANGE_DX, checked in main()
+DEFAULT_RANGE = 0.9  # pulph.physics.wallforce.RANGE, checked in main()
 
 
 def one(job):
@@ -46,7 +46,7 @@ def one(job):
 
     _, spring = VARIANTS[name]
     # the pool reuses its processes: set the range for every job
-    wf.RANGE_DX = DEFAULT_RANGE if spring else 0.0
+    wf.RANGE = DEFAULT_RANGE if spring else 0.0
     if scene == "tank":
         case = build_case("hydrostatic_tank", ["dx=0.04", "tg=20"])
     else:
@@ -85,7 +85,7 @@ def main():
     a = ap.parse_args()
     import pulph.physics.wallforce as wf
 
-    assert wf.RANGE_DX == DEFAULT_RANGE, "update DEFAULT_RANGE"
+    assert wf.RANGE == DEFAULT_RANGE, "update DEFAULT_RANGE"
     jobs = [(s, v, a.dx) for s in ("tank", "dam") for v in a.only]
     with ProcessPoolExecutor(2) as ex:
         rows = list(ex.map(one, jobs))

@@ -40,14 +40,14 @@ def test_the_wall_spring_acts_only_inside_its_range_and_is_conservative():
     from pulph.physics.groups import Pairs
     from pulph.physics.wallforce import spring, wall_repulsion
 
-    r0, w2 = spring(dx=0.02, h=0.04, c0=44.0)
+    r0, w2 = spring(gap0=0.02, h=0.04, c0=44.0)
     assert np.isclose(r0, 0.018) and np.isclose(w2, (0.5 * 44.0 / 0.04) ** 2)
     # fluid row 0 at the floor's mirror distances d: its ghost (row 1) at -d
     for d, pushed in ((0.0095, False), (0.0089, True), (0.002, True)):
         pos = np.array([[0.0, d], [0.0, -d]])
         acc = np.zeros((1, 2))
         wall_repulsion(Pairs(1, np.array([0, 1]), np.array([1]), 0.04), pos,
-                       np.array([0, 1], np.int8), r0, w2, acc)
+                       np.array([0.0, r0]), w2, acc)
         assert acc[0, 0] == 0.0
         assert (acc[0, 1] > 0) == pushed
         if pushed:  # -d/dy of the potential w2 (r0 - r)^2 / 2 at r = 2d
@@ -55,6 +55,5 @@ def test_the_wall_spring_acts_only_inside_its_range_and_is_conservative():
     # a fluid neighbour (not a wall row) never pushes
     acc = np.zeros((1, 2))
     wall_repulsion(Pairs(1, np.array([0, 1]), np.array([1]), 0.04),
-                   np.array([[0.0, 0.001], [0.0, -0.001]]), np.array([0, 0], np.int8), r0, w2,
-                   acc)
+                   np.array([[0.0, 0.001], [0.0, -0.001]]), np.array([0.0, 0.0]), w2, acc)
     assert np.all(acc == 0.0)

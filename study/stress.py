@@ -1,0 +1,145 @@
+"""The stability stress suite (issue 15): every scene, each scheme at its defaults, two
+resolutions, with what a run must show.
+
+    python study/stress.py [--level 1|2|both] [--only SCENE ...] [--jobs 2]
+
+Scenes (t_end in the scene's own time unit): the dam break to t sqrt(g/a) = 10; an
+elliptic drop with a free surface all round (to t = 1 s); Taylor-Green vortices in a
+doubly periodic box at Re = 100 and 1000 (to t = 1 s, kinetic-energy decay rate against
+the exact 4 nu k^2); the hydrostatic tank to t sqrt(g/H) = 100; the standing wave at
+eps = 0.1 for 100 periods. Not built yet: the sloshing tank and the standing wave's
+breaking steepness. Schemes: delta-plus-SPH (h = 2dx) and ULPH-ESDT (h = 1.35dx, its
+tuned defaults). Level 1 is the coarse resolution, level 2 twice as fine.
+
+Each run, on one rank (``--jobs`` at a time), reports: reached the end or not (when, and
+the stop message: where and why); the energy measure (conservative scenes: max |Em/E0 -
+1|, dissipative ones: max (Em - Em(0)) / E_scale, which must not be positive); particles
+lost (n at start - n at end); wall crossings (a crossing stops the run: 0 or 1); max
+|rho/rho0 - 1| over the run (sampled every 20 steps); wall time. Results:
+study/results/stress.md and .json (rows of earlier runs are kept; a rerun replaces its
+own).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+OUT = ROOT / "study" / "results" / "stress"
+G = 9.81
+SCHEMES = {"delta-plus-sph": ["scheme=delta-plus-sph", "h_dx=2.0"],
+           "ulph-esdt": ["scheme=ulph-esdt", "h_dx=1.35"]}
+
+
+def scene_sets(scene: str, level: int) -> tuple[str, list[str]]:
+    """(case name, --set values) of a scene at a level (1 coarse, 2 twice as fine)."""
+    f = 2 ** (level - 1)
+    return {
+        "dam_break": ("dam_break", [f"dx={0.02 / f:g}", f"t_end={10 * math.sqrt(0.5 / G):.6g}"]),
+        "drop": ("elliptic_drop", [f"dx={0.04 / f:g}", "t_end=1"]),
+        "vortex_re100": ("taylor_green", [f"dx={0.02 / f:g}", "re=100", "t_end=1"]),
+        "vortex_re1000": ("taylor_green", [f"dx={0.02 / f:g}", "re=1000", "t_end=1"]),
+        "tank": ("hydrostatic_tank", [f"dx={0.04 / f:g}", "tg=100"]),
+        "wave": ("standing_wave", [f"dx={0.04 / f:g}", "length=1", "periods=100",
+                                   "snapshots=0"]),
+    }[scene]
+
+
+def one(job) -> dict:
+    scene, scheme, level = job
+    import numpy as np
+    from mpi4py import MPI
+
+    from pulph.case import build_case
+    from pulph.simulation import Simulation, Unstable
+
+    name, sets = scene_sets(scene, level)
+    case = build_case(name, sets + SCHEMES[scheme])
+    t0 = time.monotonic()
+    sim = Simulation(case, MPI.COMM_SELF, None)
+    n0 = sim.n_total
+    why, drho = "end", 0.0
+    try:
+        while sim.step_count < sim.n_steps:
+            sim.run(min(20, sim.n_steps - sim.step_count))
+            drho = max(drho, float(np.abs(sim.rho / case.rho0 - 1.0).max()))
+    except Unstable as e:
+        why = str(e)
+    em = sim.diag.array("mechanical_energy")
+    ek = sim.diag.array("kinetic_energy")
+    t = sim.diag.array("time")
+    e0 = float(sim.e0[0])
+    row = {"scene": scene, "scheme": scheme, "level": level, "dx": case.dx,
+           "n": int(n0), "t_end": case.t_end, "t": sim.t, "ended": why == "end",
+           "why": why, "lost": int(n0 - sim.diag.array("n_particles")[-1]),
+           "crossings": int("crossed the" in why), "max_drho": drho,
+           "wall_s": time.monotonic() - t0}
+    if scene == "dam_break":
+        release = 1.5 * case.rho0 * G * 0.5**3
+        row["energy"] = float((em - em[0]).max() / release)
+        row["energy_what"] = "max (Em-Em0)/release"
+    elif scene.startswith("vortex"):
+        rate = case.extra["decay_rate"]
+        k = np.flatnonzero(t >= 0.5 * t[-1])[0] if len(t) > 2 else len(t) - 1
+        measured = -np.log(ek[-1] / ek[k]) / (t[-1] - t[k]) if t[-1] > t[k] else float("nan")
+        row["energy"] = float(measured / rate - 1.0)
+        row["energy_what"] = "decay rate / exact - 1 (second half)"
+    elif scene == "tank":
+        scale = case.rho0 * G * 1.0**2 * 2.0
+        row["energy"] = float((em - em[0]).max() / scale)
+        row["energy_what"] = "max (Em-Em0)/(rho0 g H^2 L)"
+    elif scene == "drop":
+        row["energy"] = float(np.abs(em / e0 - 1.0).max())
+        row["energy_what"] = "max |Em/E0 - 1|"
+    else:
+        row["energy"] = float(1.0 - em[-1] / e0)
+        row["energy_what"] = "1 - Em/E0 at the end"
+    return row
+
+
+def table(rows) -> list[str]:
+    out = ["| scene | scheme | level | dx [m] | particles | reached t / t_end | energy | "
+           "lost | crossings | max abs(rho/rho0-1) | wall [s] |",
+           "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        reach = f"{r['t']:.3g} / {r['t_end']:.3g}" + ("" if r["ended"] else " (stopped)")
+        out.append(f"| {r['scene']} | {r['scheme']} | {r['level']} | {r['dx']:g} | {r['n']} | "
+                   f"{reach} | {r['energy']:+.4f} ({r['energy_what']}) | {r['lost']} | "
+                   f"{r['crossings']} | {r['max_drho']:.3f} | {r['wall_s']:.0f} |")
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--level", choices=["1", "2", "both"], default="1")
+    ap.add_argument("--only", nargs="*", default=["dam_break", "drop", "vortex_re100",
+                                                  "vortex_re1000", "tank", "wave"])
+    ap.add_argument("--jobs", type=int, default=2)
+    a = ap.parse_args()
+    levels = [1, 2] if a.level == "both" else [int(a.level)]
+    jobs = [(s, k, lv) for lv in levels for s in a.only for k in SCHEMES]
+    with ProcessPoolExecutor(a.jobs) as ex:
+        new = list(ex.map(one, jobs))
+    path = OUT.with_suffix(".json")
+    old = json.loads(path.read_text()) if path.exists() else []
+    keys = {(r["scene"], r["scheme"], r["level"]) for r in new}
+    rows = [r for r in old if (r["scene"], r["scheme"], r["level"]) not in keys] + new
+    rows.sort(key=lambda r: (r["level"], r["scene"], r["scheme"]))
+    OUT.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(rows, indent=1))
+    lines = ["# Stress suite (`python study/stress.py`)", "",
+             "One rank per run, default settings (delta-plus-SPH h = 2dx, ULPH-ESDT h = "
+             "1.35dx). Stop messages in stress.json.", "", *table(rows)]
+    OUT.with_suffix(".md").write_text("\n".join(lines) + "\n")
+    sys.stdout.write("\n".join(lines) + "\n")
+
+
+if __name__ == "__main__":
+    main()
