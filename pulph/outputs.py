@@ -187,8 +187,9 @@ class Outputs:
             self.sample(sim)
         if self.out_dir is not None and (not self.snapshots
                                          or self.snapshots[-1][2] != sim.step_count):
-            self.snapshot(sim)
-        self.flush_diagnostics(sim)
+            self.snapshot(sim)  # writes the diagnostics first
+        else:
+            self.flush_diagnostics(sim)
 
     # ------------------------------------------------------------------ restore
     def restore(self, sim, path: Path):

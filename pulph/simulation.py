@@ -32,7 +32,7 @@ from pulph.parallel.collectives import gather_by_id, max_over_ranks, sum_over_ra
 from pulph.parallel.comm import first_error
 from pulph.parallel.exchange import Slabs
 from pulph.parallel.slabs import balanced_bounds, imbalance
-from pulph.physics.wallforce import spring, wall_repulsion
+from pulph.physics.wallforce import spring_omega2, spring_range, wall_repulsion
 from pulph.schemes import Scene
 from pulph.warmup import warm_up
 
@@ -91,13 +91,13 @@ class Simulation:
         self.integrator = RK4()
         self.t, self.step_count, self.wall = 0.0, 0, 0.0
         self.walls = box.walls()
-        # the wall spring's range per wall, from the initial lattice (docs/method.md §6)
-        springs = [spring(case.image_gap(axis), self.h, case.c0) for axis, _, _ in self.walls]
-        self.spring_omega2 = springs[0][1] if springs else 0.0
+        # the wall spring: its range per wall, from the initial lattice (docs/method.md §6)
+        self.spring_r0 = [spring_range(case.image_gap(axis)) for axis, _, _ in self.walls]
+        self.spring_omega2 = spring_omega2(self.h, case.c0)
         self.nb = Neighbourhood(self.slabs, self.walls, self.gravity, case.rho0, case.c0,
                                 self.h, self.scheme.fields(),
                                 (case.lo[1], case.hi[1]) if box.periodic(1) else None,
-                                spring_r0=[r0 for r0, _ in springs])
+                                spring_r0=self.spring_r0)
         self.probes = np.asarray(case.probes if self.has_free_surface else (), np.float64)
         if len(self.probes):  # the probes read the classes: classify the initial state
             self._begin_step()
@@ -160,13 +160,23 @@ class Simulation:
             self._classify()
         dpos, dvel, drho, dmass = self.scheme.rates(self.nb, vel)
         if self.nb.has_walls:  # the wall spring, docs/method.md §6
-            wall_repulsion(self.nb.pairs, self.nb.loc.pos, self.nb.loc.spring_r0,
-                           self.spring_omega2, dvel)
+            rows = self._near_walls(pos)
+            if len(rows):
+                wall_repulsion(self.nb.pairs, rows, self.nb.loc.pos, self.nb.loc.spring_r0,
+                               self.spring_omega2, dvel)
         dvel += self.gravity
         if self.case.body_force is not None:  # a(x, y, t) [m/s^2] beyond gravity
             t = self.t + self.integrator.TIMES[stage] * self.dt
             dvel += np.asarray(self.case.body_force(pos[:, 0], pos[:, 1], t)).T
         return dpos, dvel, drho, dmass
+
+    def _near_walls(self, pos):
+        """Owned rows closer to a wall plane than its spring's range: only they can be
+        within r0 of a ghost (a ghost of any row is at least as far from i as the wall)."""
+        near = np.zeros(len(pos), dtype=bool)
+        for (axis, w, _), r0 in zip(self.walls, self.spring_r0, strict=True):
+            near |= np.abs(pos[:, axis] - w) < r0
+        return np.flatnonzero(near)
 
     def _umax(self):
         """Collective: the global maximum speed [m/s] and a finite-state flag.
@@ -268,9 +278,10 @@ class Simulation:
                     last_report = time.monotonic()
                     log.info("step %d/%d  t=%.4g s  %.3g s/step", self.step_count, left,
                              self.t, self.wall / self.step_count)
-        finally:  # keep what was sampled; a failing flush is reported by finish() below
+        except BaseException:  # keep what was sampled (finish() writes it on success)
             with contextlib.suppress(OutputError):
                 self.outputs.diag.flush()
+            raise
         self.outputs.finish(self)
 
     def gather(self):

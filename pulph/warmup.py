@@ -4,7 +4,8 @@ Rank 0 compiles (and writes the on-disk cache) while the others wait at a barrie
 then the others load from the cache. Two ranks therefore never write the same cache
 entry at once (numba issues #4807, #10128). Each scheme compiles its own loop variants
 (``Scheme.warm_up``: the loops of its plans, on arrays of exactly the dtypes and layouts
-of the step), so no compilation happens later inside the timed loop.
+of the step), and then the shared wall spring, so no compilation happens later inside the
+timed loop.
 """
 
 from __future__ import annotations
@@ -31,8 +32,11 @@ def default_schemes(viscous=(False, True)):
 
 
 def _compile_all(schemes_=None) -> None:
+    from pulph.physics import wallforce
+
     for s in default_schemes() if schemes_ is None else schemes_:
         s.warm_up()
+    wallforce.compile_loops()  # the wall spring, shared by every scheme
 
 
 def warm_up(comm, schemes_=None) -> float:

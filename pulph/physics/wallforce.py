@@ -18,7 +18,10 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from pulph.jit import loop, prange
+from pulph.physics.groups import Pairs
 
 # the range as a fraction of the smallest distance between a particle of the initial
 # lattice and its image across the wall (dx on a square lattice; 0.54 dx across a side wall
@@ -28,21 +31,27 @@ RANGE = 0.9
 OMEGA_H_C0 = 0.5
 
 
-def spring(gap0: float, h: float, c0: float) -> tuple[float, float]:
-    """(r0 [m], omega^2 [1/s^2]) of the repulsion of a wall whose nearest initial particle
-    is ``gap0`` [m] from its image, for smoothing length h [m] and sound speed c0 [m/s]."""
-    return RANGE * gap0, (OMEGA_H_C0 * c0 / h) ** 2
+def spring_range(gap0: float) -> float:
+    """r0 [m] of a wall whose nearest initial lattice point is ``gap0`` [m] from its image."""
+    return RANGE * gap0
+
+
+def spring_omega2(h: float, c0: float) -> float:
+    """omega^2 [1/s^2] for smoothing length h [m] and sound speed c0 [m/s]."""
+    return (OMEGA_H_C0 * c0 / h) ** 2
 
 
 @loop
-def wall_repulsion(pairs, pos, spring_r0, omega2, acc):
-    """Add the repulsion of the wall rows to ``acc`` float64[n_own, 2] [m/s^2].
+def wall_repulsion(pairs, rows, pos, spring_r0, omega2, acc):
+    """Add the repulsion of the wall rows to ``acc`` float64[n_own, 2] [m/s^2] of the
+    owned ``rows`` int64[m] (those near a wall: no other row is within r0 of a ghost).
 
     pairs : groups.Pairs; pos float64[n, 2] [m]; spring_r0 float64[n], the range r0 [m] on
     wall (ghost) rows and 0 elsewhere; omega2 [1/s^2] the spring constant per unit mass.
     """
     start, index = pairs.start, pairs.index
-    for i in prange(pairs.n_own):
+    for q in prange(len(rows)):
+        i = rows[q]
         ax = 0.0
         ay = 0.0
         for k in range(start[i], start[i + 1]):
@@ -60,3 +69,10 @@ def wall_repulsion(pairs, pos, spring_r0, omega2, acc):
             ay += f * dy
         acc[i, 0] += ax
         acc[i, 1] += ay
+
+
+def compile_loops() -> None:
+    """Compile (or load) the loop on arrays of the run's dtypes (pulph/warmup.py)."""
+    pos = np.array([[0.0, 0.01], [0.0, -0.01]])
+    wall_repulsion(Pairs(1, np.array([0, 1], np.int64), np.array([1], np.int64), 0.02),
+                   np.array([0], np.int64), pos, np.array([0.0, 0.018]), 1.0, np.zeros((1, 2)))

@@ -38,15 +38,15 @@ def test_a_particle_through_a_wall_stops_the_run_naming_it():
 
 def test_the_wall_spring_acts_only_inside_its_range_and_is_conservative():
     from pulph.physics.groups import Pairs
-    from pulph.physics.wallforce import spring, wall_repulsion
+    from pulph.physics.wallforce import spring_omega2, spring_range, wall_repulsion
 
-    r0, w2 = spring(gap0=0.02, h=0.04, c0=44.0)
+    r0, w2 = spring_range(gap0=0.02), spring_omega2(h=0.04, c0=44.0)
     assert np.isclose(r0, 0.018) and np.isclose(w2, (0.5 * 44.0 / 0.04) ** 2)
     # fluid row 0 at the floor's mirror distances d: its ghost (row 1) at -d
     for d, pushed in ((0.0095, False), (0.0089, True), (0.002, True)):
         pos = np.array([[0.0, d], [0.0, -d]])
         acc = np.zeros((1, 2))
-        wall_repulsion(Pairs(1, np.array([0, 1]), np.array([1]), 0.04), pos,
+        wall_repulsion(Pairs(1, np.array([0, 1]), np.array([1]), 0.04), np.array([0]), pos,
                        np.array([0.0, r0]), w2, acc)
         assert acc[0, 0] == 0.0
         assert (acc[0, 1] > 0) == pushed
@@ -54,6 +54,6 @@ def test_the_wall_spring_acts_only_inside_its_range_and_is_conservative():
             assert np.isclose(acc[0, 1], w2 * (r0 - 2 * d))
     # a fluid neighbour (not a wall row) never pushes
     acc = np.zeros((1, 2))
-    wall_repulsion(Pairs(1, np.array([0, 1]), np.array([1]), 0.04),
+    wall_repulsion(Pairs(1, np.array([0, 1]), np.array([1]), 0.04), np.array([0]),
                    np.array([[0.0, 0.001], [0.0, -0.001]]), np.array([0.0, 0.0]), w2, acc)
     assert np.all(acc == 0.0)
