@@ -55,13 +55,13 @@ def particles_of(pos, vel, rho, mass):
 
 
 def ulph_moments(n, pos, rho, mass, start, index, h, cls, *, minv, full, mdiag,
-                 m_prime=True, m_iso=0.0, m_ref=0.5):
+                 m_prime=True, m_iso=0.0, m_ref=0.5, eig_min=0.0):
     """ULPH M^-1, A and mean diagonal into minv, full, mdiag (owned rows)."""
     from pulph.physics import ulph
 
     loop = ulph.moments_loop(ulph.MomentTerms(bool(m_prime), m_iso > 0))
     loop(pairs_of(n, start, index, h), particles_of(pos, None, rho, mass), cls,
-         float(m_ref), float(m_iso), ulph.Matrices(minv, full, mdiag))
+         float(m_ref), float(m_iso), float(eig_min), ulph.Matrices(minv, full, mdiag))
 
 
 def ulph_prepare(n, pos, vel, rho, mass, start, index, h, *, minv, full, cls, gradrho, du,
@@ -85,9 +85,10 @@ def ulph_prepare(n, pos, vel, rho, mass, start, index, h, *, minv, full, cls, gr
 def ulph_rates(n, pos, vel, rho, mass, start, index, h, *, minv, mdiag, cls, du=None,
                gradrho=None, gradu=None, rho_src=None, c0=20.0, rho0=1000.0, delta=0.0,
                mu=0.0, viscous="mc", esdt=True, diag_div=False, shifting=False, u_div_du=True,
-               sum_form=False, delta_u=0.0, mass_flux=False):
+               sum_form=False, delta_u=0.0, mass_flux=False, mass_bound=0.0, v0=1.0):
     """ULPH rates: (drho/dt float64[n], acc float64[n, 2] without g, dm/dt float64[n]).
-    viscous: "mc" or "laplacian" (on when mu > 0)."""
+    viscous: "mc" or "laplacian" (on when mu > 0); mass_bound, v0 [m^2]: the mass flux's
+    volume bound (0 = none) and the nominal volume dx0^2."""
     from pulph.physics import ulph
 
     m = len(pos)
@@ -103,7 +104,7 @@ def ulph_rates(n, pos, vel, rho, mass, start, index, h, *, minv, mdiag, cls, du=
     ulph.rates_loop(terms)(pairs_of(n, start, index, h), particles_of(pos, vel, rho, mass),
                            ulph.Matrices(minv, np.zeros_like(minv), mdiag), f,
                            ulph.RatesCoefs(float(c0), float(rho0), float(delta), float(mu),
-                                           float(delta_u)),
+                                           float(delta_u), float(mass_bound), float(v0)),
                            ulph.RatesOut(drho, acc, dm))
     return drho, acc, dm
 

@@ -64,6 +64,34 @@ def inverse_sym2(axx, axy, ayy, floor):
     return ayy / det, -axy / det, axx / det
 
 
+@kernel
+def clamp_eigenvalues(axx, axy, ayy, lam_min):
+    """A symmetric 2x2 matrix with its eigenvalues raised to at least ``lam_min``.
+
+    M_i's eigenvalues are its second moments along the principal directions. A particle
+    whose neighbours are nearly collinear (a film one or two particles thick, the front
+    of a jet) has one of them far below a full support's, and M_i^-1 amplifies every
+    gradient along that direction by their ratio. Raising it to lam_min bounds the
+    amplification at m_full / lam_min and leaves every other matrix unchanged.
+    """
+    half = 0.5 * (axx + ayy)
+    dif = 0.5 * (axx - ayy)
+    rad = math.sqrt(dif * dif + axy * axy)
+    l2 = half - rad
+    if not (l2 < lam_min):
+        return axx, axy, ayy
+    l1 = max(half + rad, lam_min)
+    l2 = lam_min
+    if rad > 0.0:
+        c2 = 0.5 + 0.5 * dif / rad  # cos^2 of the angle of the first eigenvector
+        cs = 0.5 * axy / rad
+    else:
+        c2 = 1.0
+        cs = 0.0
+    s2 = 1.0 - c2
+    return c2 * l1 + s2 * l2, cs * (l1 - l2), s2 * l1 + c2 * l2
+
+
 # operator matrices of the owned rows: minv = A_i (the operator matrix of Eq. 4, with M'
 # near the surface when m_prime), minv_full = the full M_i^-1, mdiag = (M_xx + M_yy)/2 [m^2]
 Matrices = namedtuple("Matrices", "minv minv_full mdiag")
@@ -78,12 +106,14 @@ def moments_loop(terms: MomentTerms):
     ISO = bool(terms.iso)
 
     @loop
-    def moments(pairs, st, cls, m_ref, m_iso, out):
+    def moments(pairs, st, cls, m_ref, m_iso, eig_min, out):
         """M_i^-1 (M'_i^-1 for free-surface and vicinity rows with m_prime), the operator
         matrix A_i and the mean diagonal of M_i (docs/method.md §2.2, §2.3).
 
         pairs : groups.Pairs; st : groups.Particles (pos, rho, mass read); cls int8[n].
         m_ref : reference moment (5/18) h^2 [m^2] for the splashed-particle floor.
+        eig_min : lower bound of M_i's eigenvalues as a fraction of m_ref (0 = none;
+        clamp_eigenvalues).
         m_iso : theta in [0, 1], the operator matrix is A_i = (1 - theta) M_i^-1
         + theta (2 / tr M_i) I. theta = 0 is Eq. 4 as printed; the anisotropic part of
         M_i^-1 makes the pair force non-central, and at h = 1.35dx it lets the
@@ -112,6 +142,8 @@ def moments_loop(terms: MomentTerms):
                 mxx += wv * dx * dx
                 mxy += wv * dx * dy
                 myy += wv * dy * dy
+            if eig_min > 0.0:
+                mxx, mxy, myy = clamp_eigenvalues(mxx, mxy, myy, eig_min * m_ref)
             mdiag[i] = 0.5 * (mxx + myy)
             a, b, c = inverse_sym2(mxx, mxy, myy, floor)
             minv_full[i, 0] = a
@@ -310,6 +342,30 @@ def prepare_loop(terms: PrepareTerms):
     return prepare
 
 
+@kernel
+def volume_limiter(f_ij, a_i, a_j, bound):
+    """Factor in [0, 1] of a pair's mass flux f_ij (into i, from j; f_ji = -f_ij).
+
+    a_i, a_j : the particles' volumes m/rho over dx0^2; bound b > 1. The receiver's volume
+    may grow to b and the giver's shrink to 1/b. The factor is 1 while the receiver is below
+    b - (b - 1)/3 and the giver above 1/b + (1 - 1/b)/3, and falls linearly to 0 at the
+    bounds. It depends on the pair alone, so f_ji is scaled by the same factor and the pair
+    still exchanges equal and opposite mass.
+    """
+    if f_ij > 0.0:
+        recv = a_i
+        give = a_j
+    else:
+        recv = a_j
+        give = a_i
+    hi = bound
+    lo = 1.0 / bound
+    # linear ramps over the last third of each band: 1 inside, 0 at the bound
+    fr = min(1.0, max(0.0, (hi - recv) / (hi - 1.0) * 3.0))
+    fg = min(1.0, max(0.0, (give - lo) / (1.0 - lo) * 3.0))
+    return fr * fg
+
+
 # what rates reads besides the state and the matrices: du, gradrho float64[n, 2],
 # gradu float64[n, 4], cls int8[n], rho_src float64[n] [kg/m^3] (the density of the
 # particle a row stands for: on a ghost its source's, without the hydrostatic correction;
@@ -323,7 +379,8 @@ RatesIn = namedtuple("RatesIn", "du gradrho gradu cls rho_src")
 RatesTerms = namedtuple("RatesTerms", "viscous diffusion shifting u_div_du sum_form diag_div "
                         "esdt velocity_diffusion mass_flux")
 # c0 [m/s], rho0 [kg/m^3], delta [-], mu [Pa s], delta_u [-]
-RatesCoefs = namedtuple("RatesCoefs", "c0 rho0 delta mu delta_u")
+# vol_bound : the mass flux's volume bound b (volume_limiter; 0 = none); v0 = dx0^2 [m^2]
+RatesCoefs = namedtuple("RatesCoefs", "c0 rho0 delta mu delta_u vol_bound v0")
 # drho_dt float64[n_own] [kg/m^3/s]; acc float64[n_own, 2] [m/s^2] without gravity;
 # dm_dt float64[n_own] [kg/m/s] (written with the mass flux only)
 RatesOut = namedtuple("RatesOut", "drho_dt acc dm_dt")
@@ -370,6 +427,8 @@ def rates_loop(terms: RatesTerms):
         du, gradrho, gradu, cls, rho_src = f.du, f.gradrho, f.gradu, f.cls, f.rho_src
         drho_dt, acc, dm_dt = out.drho_dt, out.acc, out.dm_dt
         c0, rho0, mu = c.c0, c.rho0, c.mu
+        vol_bound = c.vol_bound
+        inv_v0 = 1.0 / c.v0
         rad2 = 2.0 * h
         c2 = c0 * c0
         dcoef = c.delta * h * c0
@@ -460,8 +519,12 @@ def rates_loop(terms: RatesTerms):
                             bxx, bxy, byy = pair_matrix(minv, i, j, 1)
                             gx = wv * (bxx * dx + bxy * dy)
                             gy = wv * (bxy * dx + byy * dy)
-                        mflux += (rho_src[j] * (djx * gx + djy * gy)
-                                  + rho_src[i] * (dix * gx + diy * gy))
+                        fij = (rho_src[j] * (djx * gx + djy * gy)
+                               + rho_src[i] * (dix * gx + diy * gy))
+                        if vol_bound > 0.0:
+                            fij *= volume_limiter(fij, mass[i] / rhoi * inv_v0,
+                                                  mass[j] / rho[j] * inv_v0, vol_bound)
+                        mflux += fij
             if VISC_LAP:
                 # 2d / tr(M_i) with d = 2 and tr = 2 mdiag
                 ax += nu * 2.0 / mdiag[i] * lap_x

@@ -34,6 +34,8 @@ class UlphOptions(Common):
                          "the ULPH Laplacian", choices=VISCOUS_FORMS)
     m_iso: float = param(0.5, "-", "operator matrix (1 - m_iso) M^-1 + m_iso (2/tr M) I; "
                          "0 = Eq. 4 as printed", lo=0.0, hi=1.0)
+    m_eig_min: float = param(0.0, "-", "lower bound of M's eigenvalues, as a fraction of "
+                             "a full support's second moment (0 = none)", lo=0.0, hi=1.0)
     m_prime: bool = param(False, "", "Eq. 5's diagonal M' on free-surface and vicinity rows "
                           "(the paper; off: the full M)")
     diag_div: bool = param(False, "", "2/tr(M) I in div u and div du (the paper's "
@@ -44,6 +46,9 @@ class UlphOptions(Common):
                                 "(chi, the paper) or none", choices=VICINITY_SHIFTS)
     mass_flux: bool = param(True, "", "ALE mass flux of the shifting, dm/dt = V "
                             "<div(rho du)> (not in the paper)")
+    mass_bound: float = param(0.0, "-", "the mass flux may grow a particle's volume m/rho "
+                              "to mass_bound dx^2 and shrink it to dx^2 / mass_bound "
+                              "(0 = no bound)", lo=0.0, hi=100.0)
     delta_u: float = param(0.01, "-", "velocity diffusion coefficient (not in the paper; "
                            "0 = off)", lo=0.0, hi=1.0)
 
@@ -81,7 +86,8 @@ class UlphEsdt(Scheme):
                                       mass_flux=self.evolves_mass)
         self.rates_loop = ulph.rates_loop(self.rterms)
         self.coefs = ulph.RatesCoefs(float(s.c0), float(s.rho0), float(o.delta),
-                                     float(self.mu), float(o.delta_u))
+                                     float(self.mu), float(o.delta_u), float(o.mass_bound),
+                                     float(s.dx) ** 2)
         self._no_dmass = np.zeros(1)  # placeholders the variant does not touch
         self._no_gradu = np.zeros((1, 4))
 
@@ -163,7 +169,8 @@ class UlphEsdt(Scheme):
     def _moments(self, nb):
         loc = nb.loc
         self.moments_loop(nb.pairs, loc.particles(), loc.cls, 5.0 / 18.0 * self.scene.h ** 2,
-                          float(self.options.m_iso), self._matrices(loc))
+                          float(self.options.m_iso), float(self.options.m_eig_min),
+                          self._matrices(loc))
 
     def _prepare(self, nb):
         loc = nb.loc

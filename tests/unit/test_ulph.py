@@ -372,3 +372,71 @@ def test_mass_flux_conserves_mass_and_is_the_divergence_of_rho_du(esdt):
     inner = np.all((p > 4 * h) & (p < 16.0 - 4 * h), axis=1)
     assert inner.sum() > 20
     assert np.abs(dm[inner] - vol[inner] * rho[inner] * 0.007).max() < 1e-10 * 7.0
+
+
+def test_eigenvalue_bound_raises_only_the_small_eigenvalue_and_keeps_the_directions():
+    """clamp_eigenvalues against numpy's eigendecomposition: each eigenvalue below the bound
+    is raised to it, the eigenvectors stay, and a matrix above the bound is returned as is."""
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        q, _ = np.linalg.qr(rng.normal(size=(2, 2)))
+        lam = rng.uniform(0.01, 2.0, 2)
+        m = q @ np.diag(lam) @ q.T
+        bound = rng.uniform(0.05, 1.5)
+        out = ulph.clamp_eigenvalues(m[0, 0], m[0, 1], m[1, 1], bound)
+        want = q @ np.diag(np.maximum(lam, bound)) @ q.T
+        assert np.allclose(out, (want[0, 0], want[0, 1], want[1, 1]), rtol=1e-12, atol=1e-12)
+        if lam.min() >= bound:
+            assert out == (m[0, 0], m[0, 1], m[1, 1])
+    assert ulph.clamp_eigenvalues(0.3, 0.0, 0.3, 0.5) == (0.5, 0.0, 0.5)
+
+
+def test_eigenvalue_bound_caps_the_amplification_of_a_one_particle_film():
+    """A row with its neighbours on one line (a film one particle thick) has a near-singular
+    M and an operator matrix far larger than a full support's; with m_eig_min = b no
+    eigenvalue of M^-1 exceeds 1 / (b m_ref), while a full-support row is left bitwise."""
+    h, dx = 1.35, 1.0
+    line = np.column_stack([np.arange(-3.0, 4.0), np.zeros(7)])  # the film, row 3 at 0
+    full = lattice(9, centred=True)  # a full support, the middle row at the origin
+    m_ref = 5 / 18 * h**2
+    for pos, row in ((line, 3), (full, int(np.argmin(np.hypot(*full.T))))):
+        n = len(pos)
+        start, index = neighbour_lists(n, pos, 2 * h, np.arange(n, dtype=np.int64))
+        rho, mass, cls = np.full(n, 1000.0), np.full(n, 1000.0 * dx**2), np.zeros(n, np.int8)
+        out = {}
+        for b in (0.0, 0.5):
+            minv, fullm, mdiag = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros(n)
+            ulph_moments(n, pos, rho, mass, start, index, h, cls, minv=minv, full=fullm,
+                         mdiag=mdiag, m_prime=False, m_iso=0.5, m_ref=m_ref, eig_min=b)
+            a = minv[row]
+            out[b] = np.linalg.eigvalsh(np.array([[a[0], a[1]], [a[1], a[2]]])).max()
+        if pos is line:
+            assert out[0.0] * m_ref > 20.0  # unbounded: the floor of inverse_sym2 only
+            assert out[0.5] * m_ref <= 2.0 * (1 + 1e-12)
+        else:
+            assert out[0.5] == out[0.0] and out[0.0] * m_ref < 1.1
+
+
+def test_bounded_mass_flux_still_conserves_mass_and_stops_at_the_bound():
+    """mass_bound scales each pair's flux by a factor of the pair alone: sum dm/dt = 0 to
+    round-off when it acts, and a particle at the bound receives (or gives) nothing."""
+    rng, n, h, allpos, src, start, index = _periodic_box(11, 0.15)
+    m = len(allpos)
+    rho = (1000.0 * (1 + 0.01 * rng.normal(size=n)))[src]
+    vol = rng.uniform(0.6, 1.6, n)  # volumes m / rho over dx^2 = 1, some beyond the bounds
+    mass = (rho[:n] * vol)[src]
+    cls = np.zeros(m, np.int8)
+    minv, full, mdiag = np.zeros((m, 3)), np.zeros((m, 3)), np.ones(n)
+    ulph_moments(n, allpos, rho, mass, start, index, h, cls, minv=minv, full=full,
+                 mdiag=mdiag, m_iso=0.5)
+    minv[n:] = minv[src[n:]]
+    du = rng.normal(scale=0.01, size=(n, 2))[src]
+    kw = dict(minv=minv, mdiag=mdiag, cls=cls, du=du, shifting=True, mass_flux=True)
+    _, _, free = ulph_rates(n, allpos, 0 * du, rho, mass, start, index, h, **kw)
+    _, _, dm = ulph_rates(n, allpos, 0 * du, rho, mass, start, index, h, mass_bound=1.5,
+                          **kw)
+    assert np.abs(dm - free).max() > 1e-3 * np.abs(free).max()  # the bound acts
+    assert abs(dm.sum()) < 1e-12 * np.abs(dm).sum()
+    big, small = vol >= 1.5, vol <= 1 / 1.5
+    assert big.any() and small.any()
+    assert np.all(dm[big] <= 0.0) and np.all(dm[small] >= 0.0)
