@@ -198,12 +198,15 @@ def main():
         if a.part in ("wave", "all"):
             futs += [ex.submit(wave, (lab, re)) for lab in labels if lab in WAVE_VARIANTS
                      for re in ("2500", "inf")]
-        for f in futs:
+        for f in futs:  # written after each run, so a stopped study keeps what it has
             new.append(f.result())
-            print(json.dumps(new[-1])[:300], flush=True)
-    key = lambda r: (r["part"], r["label"], str(r.get("re")))  # noqa: E731
-    have = {key(r) for r in new}
-    write([r for r in old if key(r) not in have] + new)
+            print(json.dumps(new[-1]), flush=True)
+            have = {_key(r) for r in new}
+            write([r for r in old if _key(r) not in have] + new)
+
+
+def _key(r):
+    return r["part"], r["label"], str(r.get("re"))
 
 
 if __name__ == "__main__":
