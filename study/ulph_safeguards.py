@@ -88,11 +88,23 @@ def dam(label: str) -> dict:
             "max_drho": drho, "wall_s": time.monotonic() - t0}
 
 
-def wave(job) -> dict:
+def _run_to_end(case):
+    """(the Simulation after running case on one rank to its end or its stop, why)."""
     from mpi4py import MPI
 
-    from pulph.case import build_case
     from pulph.simulation import Simulation, Unstable
+
+    sim = Simulation(case, MPI.COMM_SELF, None)
+    try:
+        sim.run(sim.n_steps)
+    except Unstable as e:
+        return sim, str(e)
+    return sim, "end"
+
+
+def wave(job) -> dict:
+
+    from pulph.case import build_case
     from study.metrics import energy_error
 
     label, re = job
@@ -100,12 +112,7 @@ def wave(job) -> dict:
     case = build_case("standing_wave", ["dx=0.02", "length=1", "periods=5", "snapshots=0",
                                         f"re={re}", *BASE, *sets], opts)
     t0 = time.monotonic()
-    sim = Simulation(case, MPI.COMM_SELF, None)
-    why = "end"
-    try:
-        sim.run(sim.n_steps)
-    except Unstable as e:
-        why = str(e)
+    sim, why = _run_to_end(case)
     t = sim.diag.array("time")
     em = sim.diag.array("mechanical_energy")
     em = em / em[0]
@@ -119,22 +126,15 @@ def wave(job) -> dict:
 
 def vortex(job) -> dict:
     import numpy as np
-    from mpi4py import MPI
 
     from pulph.case import build_case
-    from pulph.simulation import Simulation, Unstable
 
     label, re = job
     sets, opts = VARIANTS[label]
     case = build_case("taylor_green", ["dx=0.02", f"re={re}", "t_end=1", *BASE, *sets],
                       opts)
     t0 = time.monotonic()
-    sim = Simulation(case, MPI.COMM_SELF, None)
-    why = "end"
-    try:
-        sim.run(sim.n_steps)
-    except Unstable as e:
-        why = str(e)
+    sim, why = _run_to_end(case)
     t, ek = sim.diag.array("time"), sim.diag.array("kinetic_energy")
     k = np.flatnonzero(t >= 0.5 * t[-1])[0]
     rate = -np.log(ek[-1] / ek[k]) / (t[-1] - t[k]) if t[-1] > t[k] else float("nan")
