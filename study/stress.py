@@ -2,6 +2,7 @@
 resolutions, with what a run must show.
 
     python study/stress.py [--level 1|2|both] [--only SCENE ...] [--jobs 2]
+                           [--schemes NAME ...] [--option KEY=VALUE ...]
 
 Scenes (t_end in the scene's own time unit): the dam break to t sqrt(g/a) = 10; an
 elliptic drop with a free surface all round (to t = 1 s); Taylor-Green vortices in a
@@ -15,7 +16,8 @@ Each run, on one rank (``--jobs`` at a time), reports: reached the end or not (w
 the stop message: where and why); the energy measure (conservative scenes: max |Em/E0 -
 1|, dissipative ones: max (Em - Em(0)) / E_scale, which must not be positive); particles
 lost (n at start - n at end); wall crossings (a crossing stops the run: 0 or 1); max
-|rho/rho0 - 1| over the run (sampled every 20 steps); wall time. Results:
+|rho/rho0 - 1| over the run (sampled every 20 steps); wall time. ``--option`` runs a variant of the
+schemes' defaults (scheme options, e.g. ``m_eig_min=1``), reported as its own rows. Results:
 study/results/stress.md and .json (rows of earlier runs are kept; a rerun replaces its
 own).
 """
@@ -53,7 +55,7 @@ def scene_sets(scene: str, level: int) -> tuple[str, list[str]]:
 
 
 def one(job) -> dict:
-    scene, scheme, level = job
+    scene, scheme, level, options = job
     import numpy as np
     from mpi4py import MPI
 
@@ -61,7 +63,7 @@ def one(job) -> dict:
     from pulph.simulation import Simulation, Unstable
 
     name, sets = scene_sets(scene, level)
-    case = build_case(name, sets + SCHEMES[scheme])
+    case = build_case(name, sets + SCHEMES[scheme], list(options))
     t0 = time.monotonic()
     sim = Simulation(case, MPI.COMM_SELF, None)
     n0 = sim.n_total
@@ -76,7 +78,8 @@ def one(job) -> dict:
     ek = sim.diag.array("kinetic_energy")
     t = sim.diag.array("time")
     e0 = float(sim.e0[0])
-    row = {"scene": scene, "scheme": scheme, "level": level, "dx": case.dx,
+    row = {"scene": scene, "scheme": scheme, "level": level, "variant": _variant(options),
+           "dx": case.dx,
            "n": int(n0), "t_end": case.t_end, "t": sim.t, "ended": why == "end",
            "why": why, "lost": int(n0 - sim.diag.array("n_particles")[-1]),
            "crossings": int("crossed the" in why), "max_drho": drho,
@@ -104,13 +107,23 @@ def one(job) -> dict:
     return row
 
 
+def _variant(options) -> str:
+    return ", ".join(options) or "defaults"
+
+
+def _key(r):
+    return r["scene"], r["scheme"], r["level"], r.get("variant", "defaults")
+
+
 def table(rows) -> list[str]:
     out = ["| scene | scheme | level | dx [m] | particles | reached t / t_end | energy | "
            "lost | crossings | max abs(rho/rho0-1) | wall [s] |",
            "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         reach = f"{r['t']:.3g} / {r['t_end']:.3g}" + ("" if r["ended"] else " (stopped)")
-        out.append(f"| {r['scene']} | {r['scheme']} | {r['level']} | {r['dx']:g} | {r['n']} | "
+        v = r.get("variant", "defaults")
+        name = r["scheme"] + ("" if v == "defaults" else f" ({v})")
+        out.append(f"| {r['scene']} | {name} | {r['level']} | {r['dx']:g} | {r['n']} | "
                    f"{reach} | {r['energy']:+.4f} ({r['energy_what']}) | {r['lost']} | "
                    f"{r['crossings']} | {r['max_drho']:.3f} | {r['wall_s']:.0f} |")
     return out
@@ -122,21 +135,24 @@ def main():
     ap.add_argument("--only", nargs="*", default=["dam_break", "drop", "vortex_re100",
                                                   "vortex_re1000", "tank", "wave"])
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--schemes", nargs="*", default=list(SCHEMES), choices=list(SCHEMES))
+    ap.add_argument("--option", nargs="*", default=[], help="scheme options KEY=VALUE")
     a = ap.parse_args()
     levels = [1, 2] if a.level == "both" else [int(a.level)]
-    jobs = [(s, k, lv) for lv in levels for s in a.only for k in SCHEMES]
+    jobs = [(s, k, lv, tuple(a.option)) for lv in levels for s in a.only for k in a.schemes]
     with ProcessPoolExecutor(a.jobs) as ex:
         new = list(ex.map(one, jobs))
     path = OUT.with_suffix(".json")
     old = json.loads(path.read_text()) if path.exists() else []
-    keys = {(r["scene"], r["scheme"], r["level"]) for r in new}
-    rows = [r for r in old if (r["scene"], r["scheme"], r["level"]) not in keys] + new
-    rows.sort(key=lambda r: (r["level"], r["scene"], r["scheme"]))
+    keys = {_key(r) for r in new}
+    rows = [r for r in old if _key(r) not in keys] + new
+    rows.sort(key=lambda r: (r["level"], r["scene"], r["scheme"], r.get("variant", "")))
     OUT.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(rows, indent=1))
     lines = ["# Stress suite (`python study/stress.py`)", "",
              "One rank per run, default settings (delta-plus-SPH h = 2dx, ULPH-ESDT h = "
-             "1.35dx). Stop messages in stress.json.", "", *table(rows)]
+             "1.35dx) unless the scheme column names a variant. Stop messages in "
+             "stress.json.", "", *table(rows)]
     OUT.with_suffix(".md").write_text("\n".join(lines) + "\n")
     sys.stdout.write("\n".join(lines) + "\n")
 
