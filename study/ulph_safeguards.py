@@ -54,6 +54,8 @@ VARIANTS = {
     "m_eig_min=1, mass_bound=2": ([], ["m_eig_min=1.0", "mass_bound=2.0"]),
     "m_eig_min=0.75, mass_bound=2": ([], ["m_eig_min=0.75", "mass_bound=2.0"]),
     "m_eig_min=0.45, mass_bound=1.5": ([], ["m_eig_min=0.45", "mass_bound=1.5"]),
+    "m_eig_min=0.5, mass_bound=2": ([], ["m_eig_min=0.5", "mass_bound=2.0"]),
+    "m_eig_min=0.5, mass_bound=2, cfl=0.5": (["cfl=0.5"], ["m_eig_min=0.5", "mass_bound=2.0"]),
 }
 WAVE_VARIANTS = ("defaults", "m_eig_min=0.45", "m_eig_min=0.75", "m_eig_min=1",
                  "mass_flux off", "m_eig_min=1, mass_bound=2", "mass_bound only 2")
