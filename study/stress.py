@@ -54,26 +54,43 @@ def scene_sets(scene: str, level: int) -> tuple[str, list[str]]:
     }[scene]
 
 
-def one(job) -> dict:
-    scene, scheme, level, options = job
+def run_watched(case, every: int = 20) -> dict:
+    """Run ``case`` on one rank to its end or its stop, watching it every ``every`` steps:
+    {"sim", "why" ("end" or the stop message), "n0" (particles at the start), "max_drho"
+    (max abs(rho/rho0 - 1)), "mass_min", "mass_max" [kg/m], "wall_s"}."""
     import numpy as np
     from mpi4py import MPI
 
-    from pulph.case import build_case
     from pulph.simulation import Simulation, Unstable
+
+    t0 = time.monotonic()
+    sim = Simulation(case, MPI.COMM_SELF, None)
+    out = {"sim": sim, "why": "end", "n0": sim.n_total, "max_drho": 0.0,
+           "mass_min": float(sim.mass.min()), "mass_max": float(sim.mass.max())}
+    try:
+        while sim.step_count < sim.n_steps:
+            sim.run(min(every, sim.n_steps - sim.step_count))
+            out["max_drho"] = max(out["max_drho"],
+                                  float(np.abs(sim.rho / case.rho0 - 1.0).max()))
+            out["mass_min"] = min(out["mass_min"], float(sim.mass.min()))
+            out["mass_max"] = max(out["mass_max"], float(sim.mass.max()))
+    except Unstable as e:
+        out["why"] = str(e)
+    out["wall_s"] = time.monotonic() - t0
+    return out
+
+
+def one(job) -> dict:
+    scene, scheme, level, options = job
+    import numpy as np
+
+    from pulph.case import build_case
 
     name, sets = scene_sets(scene, level)
     case = build_case(name, sets + SCHEMES[scheme], list(options))
-    t0 = time.monotonic()
-    sim = Simulation(case, MPI.COMM_SELF, None)
-    n0 = sim.n_total
-    why, drho = "end", 0.0
-    try:
-        while sim.step_count < sim.n_steps:
-            sim.run(min(20, sim.n_steps - sim.step_count))
-            drho = max(drho, float(np.abs(sim.rho / case.rho0 - 1.0).max()))
-    except Unstable as e:
-        why = str(e)
+    w = run_watched(case)
+    sim, why, drho = w["sim"], w["why"], w["max_drho"]
+    n0 = w["n0"]
     em = sim.diag.array("mechanical_energy")
     ek = sim.diag.array("kinetic_energy")
     t = sim.diag.array("time")
@@ -83,7 +100,7 @@ def one(job) -> dict:
            "n": int(n0), "t_end": case.t_end, "t": sim.t, "ended": why == "end",
            "why": why, "lost": int(n0 - sim.diag.array("n_particles")[-1]),
            "crossings": int("crossed the" in why), "max_drho": drho,
-           "wall_s": time.monotonic() - t0}
+           "wall_s": w["wall_s"]}
     if scene == "dam_break":
         release = 1.5 * case.rho0 * G * 0.5**3
         row["energy"] = float((em - em[0]).max() / release)

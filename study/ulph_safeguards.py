@@ -26,7 +26,6 @@ import argparse
 import json
 import math
 import sys
-import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -64,57 +63,33 @@ VORTEX_VARIANTS = ("defaults", "shift_cap=0.2", "m_eig_min=1, mass_bound=2")
 
 
 def dam(label: str) -> dict:
-    import numpy as np
-    from mpi4py import MPI
-
     from pulph.case import build_case
-    from pulph.simulation import Simulation, Unstable
+    from study.stress import run_watched
 
     sets, opts = VARIANTS[label]
     case = build_case("dam_break", ["dx=0.02", f"t_end={10 * math.sqrt(0.5 / G):.6g}",
                                     *BASE, *sets], opts)
-    t0 = time.monotonic()
-    sim = Simulation(case, MPI.COMM_SELF, None)
-    why, drho, mlo, mhi = "end", 0.0, float(sim.mass.min()), float(sim.mass.max())
-    try:
-        while sim.step_count < sim.n_steps:
-            sim.run(min(20, sim.n_steps - sim.step_count))
-            drho = max(drho, float(np.abs(sim.rho / case.rho0 - 1.0).max()))
-            mlo, mhi = min(mlo, float(sim.mass.min())), max(mhi, float(sim.mass.max()))
-    except Unstable as e:
-        why = str(e)
+    w = run_watched(case)
+    sim, why = w["sim"], w["why"]
     em = sim.diag.array("mechanical_energy")
     return {"part": "dam", "label": label, "t": sim.t, "t_end": case.t_end,
             "ended": why == "end", "why": why, "em_max": float((em - em[0]).max() / RELEASE),
-            "em_end": float((em[-1] - em[0]) / RELEASE), "mass_min": mlo, "mass_max": mhi,
-            "max_drho": drho, "wall_s": time.monotonic() - t0}
-
-
-def _run_to_end(case):
-    """(the Simulation after running case on one rank to its end or its stop, why)."""
-    from mpi4py import MPI
-
-    from pulph.simulation import Simulation, Unstable
-
-    sim = Simulation(case, MPI.COMM_SELF, None)
-    try:
-        sim.run(sim.n_steps)
-    except Unstable as e:
-        return sim, str(e)
-    return sim, "end"
+            "em_end": float((em[-1] - em[0]) / RELEASE), "mass_min": w["mass_min"],
+            "mass_max": w["mass_max"], "max_drho": w["max_drho"], "wall_s": w["wall_s"]}
 
 
 def wave(job) -> dict:
 
     from pulph.case import build_case
     from study.metrics import energy_error
+    from study.stress import run_watched
 
     label, re = job
     sets, opts = VARIANTS[label]
     case = build_case("standing_wave", ["dx=0.02", "length=1", "periods=5", "snapshots=0",
                                         f"re={re}", *BASE, *sets], opts)
-    t0 = time.monotonic()
-    sim, why = _run_to_end(case)
+    w = run_watched(case)
+    sim, why = w["sim"], w["why"]
     t = sim.diag.array("time")
     em = sim.diag.array("mechanical_energy")
     em = em / em[0]
@@ -123,26 +98,27 @@ def wave(job) -> dict:
     err, rows = energy_error(t, em, ref["time"], ref["mechanical"], period, 5)
     return {"part": "wave", "label": label, "re": re, "ended": why == "end", "why": why,
             "err": err, "em_5T": rows[-1][1], "ref_5T": rows[-1][2],
-            "wall_s": time.monotonic() - t0}
+            "wall_s": w["wall_s"]}
 
 
 def vortex(job) -> dict:
     import numpy as np
 
     from pulph.case import build_case
+    from study.stress import run_watched
 
     label, re = job
     sets, opts = VARIANTS[label]
     case = build_case("taylor_green", ["dx=0.02", f"re={re}", "t_end=1", *BASE, *sets],
                       opts)
-    t0 = time.monotonic()
-    sim, why = _run_to_end(case)
+    w = run_watched(case)
+    sim, why = w["sim"], w["why"]
     t, ek = sim.diag.array("time"), sim.diag.array("kinetic_energy")
     k = np.flatnonzero(t >= 0.5 * t[-1])[0]
     rate = -np.log(ek[-1] / ek[k]) / (t[-1] - t[k]) if t[-1] > t[k] else float("nan")
     return {"part": "vortex", "label": label, "re": re, "t": sim.t, "ended": why == "end",
             "why": why, "rate": float(rate / case.extra["decay_rate"] - 1.0),
-            "wall_s": time.monotonic() - t0}
+            "wall_s": w["wall_s"]}
 
 
 def write(rows):

@@ -437,6 +437,7 @@ def rates_loop(terms: RatesTerms):
         for i in prange(pairs.n_own):
             rhoi = rho[i]
             pi_ = c2 * (rhoi - rho0)
+            vol_i = mass[i] / rhoi * inv_v0  # row i's volume over dx0^2 (volume_limiter)
             uix = vel[i, 0]
             uiy = vel[i, 1]
             dix = du[i, 0]
@@ -522,8 +523,8 @@ def rates_loop(terms: RatesTerms):
                         fij = (rho_src[j] * (djx * gx + djy * gy)
                                + rho_src[i] * (dix * gx + diy * gy))
                         if vol_bound > 0.0:
-                            fij *= volume_limiter(fij, mass[i] / rhoi * inv_v0,
-                                                  mass[j] / rho[j] * inv_v0, vol_bound)
+                            fij *= volume_limiter(fij, vol_i, mass[j] / rho[j] * inv_v0,
+                                                  vol_bound)
                         mflux += fij
             if VISC_LAP:
                 # 2d / tr(M_i) with d = 2 and tr = 2 mdiag
