@@ -3,7 +3,9 @@
 Column a x 2a at the left wall of a tank 4a long (``aspect`` and ``tank`` change the
 column's height and the tank's length, in units of a: Lobovsky et al. 2014 had a = 0.6 m,
 aspect 0.5, tank 2.683); free-slip mirror walls on the left,
-right and bottom, open top. Reference: Martin & Moyce (1952) surge-front position. At
+right and bottom, open top. Optionally a block on the floor (``obstacle``) or a sloped
+bottom (``slope``) in the flow's way: walls inside the box (pulph/solids.py).
+Reference: Martin & Moyce (1952) surge-front position. At
 t = 0 the right-hand slabs own no particle, so this case also exercises the collective
 I/O and exchange paths on empty ranks.
 
@@ -19,7 +21,8 @@ from dataclasses import dataclass
 
 from pulph import schemes
 from pulph.case import LATTICES, Case, scheme_param
-from pulph.config import param
+from pulph.config import ConfigError, param
+from pulph.solids import Solid
 
 G = 9.81
 RHO0 = 1000.0
@@ -39,10 +42,39 @@ class Params:
     snapshots: float = param(0.05, "s", "snapshot interval; 0 = start and end", lo=0.0)
     lattice: str = param("hex", "", "initial particle lattice (hex: fitted to the walls; "
                          "square is unstable under pressure at h = 1.35dx)", choices=LATTICES)
+    obstacle: float = param(0.0, "-", "height / a of a block on the floor (0 = none)",
+                            lo=0.0, hi=2.0)
+    obstacle_x: float = param(2.5, "-", "the block's upstream face x / a", lo=1.2, hi=19.0)
+    obstacle_w: float = param(0.4, "-", "the block's width / a", lo=0.05, hi=10.0)
+    slope: float = param(0.0, "deg", "a sloped bottom: a ramp at this angle from x = "
+                         "slope_x a up to the far wall (0 = none)", lo=0.0, hi=60.0)
+    slope_x: float = param(2.0, "-", "where the ramp starts, x / a", lo=1.2, hi=19.0)
 
 
 # what --resume may change: the run's length and output schedule, not the flow
 RUN_CONTROL = ("t_end", "snapshots")
+
+
+def solids(p: Params) -> tuple:
+    """The block and the ramp of the parameters (walls inside the box, pulph/solids.py)."""
+    a, height, length = p.width, p.aspect * p.width, p.tank * p.width
+    out = []
+    if p.obstacle > 0:
+        x0, x1, top = p.obstacle_x * a, (p.obstacle_x + p.obstacle_w) * a, p.obstacle * a
+        if x1 >= length or top >= height:
+            raise ConfigError(f"the block [{x0:g}, {x1:g}] x [0, {top:g}] m does not fit in "
+                              f"the tank {length:g} x {height:g} m")
+        out.append(Solid(((x0, 0.0), (x1, 0.0), (x1, top), (x0, top))))
+    if p.slope > 0:
+        x0 = p.slope_x * a
+        rise = (length - x0) * math.tan(math.radians(p.slope))
+        if x0 >= length or rise >= height:
+            raise ConfigError(f"the ramp from x = {x0:g} m at {p.slope:g} deg would rise "
+                              f"{rise:.4g} m at the far wall, beyond the box's {height:g} m")
+        out.append(Solid(((x0, 0.0), (length, 0.0), (length, rise))))
+    if p.obstacle > 0 and p.slope > 0:
+        raise ConfigError("obstacle and slope: choose one")
+    return tuple(out)
 
 
 def build(p: Params) -> Case:
@@ -60,4 +92,5 @@ def build(p: Params) -> Case:
         t_end=p.t_end, diag_interval=0.01, snapshot_interval=p.snapshots,
         lattice=p.lattice,
         mach=0.3,  # the front runs at 2 sqrt(g H) = 0.14 c0; the run-up jet at 0.27 c0
+        solids=solids(p),
     )

@@ -87,10 +87,13 @@ class Case:
     # fitted to x walls, see Case.hex_fitted)
     lattice: str = "square"
     body_force: Callable | None = None
+    # solid polygons inside the box, whose edges are walls (pulph/solids.Solid); the
+    # lattice points inside them or closer than dx/2 to one of their walls are not fluid
+    solids: tuple = ()
 
     @property
     def box(self) -> Box:
-        return Box(tuple(self.lo), tuple(self.hi), dict(self.boundaries))
+        return Box(tuple(self.lo), tuple(self.hi), dict(self.boundaries), tuple(self.solids))
 
     def validate(self) -> None:
         """Raise ConfigError for an inconsistent case."""
@@ -153,8 +156,18 @@ class Case:
         ny = int(round((self.hi[1] - self.lo[1]) / ay))
         return nx, ny
 
-    def columns(self, ix: np.ndarray):
-        """Lattice points of columns ``ix``: (ids int64, x, y) of the fluid points only.
+    def outside_solids(self, pos: np.ndarray) -> np.ndarray:
+        """bool[m]: points of ``pos`` float64[m, 2] [m] outside every solid and at least
+        dx/2 from each of their walls (so no particle starts closer than dx to its image)."""
+        from pulph import solids
+
+        walls = solids.mirrors(self.solids, self.lo, self.hi)
+        return ((solids.inside(self.solids, pos) < 0)
+                & (solids.distance_to_walls(walls, pos) >= (0.5 - 1e-6) * self.dx))
+
+    def columns(self, ix: np.ndarray, fluid_only: bool = True):
+        """Lattice points of columns ``ix``: (ids int64, x, y) of the fluid points only
+        (``fluid_only`` False: of every point outside the solids).
 
         Column i covers lo[0] + [i, i + 1) ax. ids = ix * ny + iy index the global
         lattice, so they do not depend on ranks.
@@ -172,7 +185,9 @@ class Case:
             off = 0.25 + 0.5 * (gy % 2)
         x = self.lo[0] + (gx + off) * ax
         y = self.lo[1] + (gy + 0.5) * ay
-        keep = np.asarray(self.fluid(x, y), dtype=bool)
+        keep = np.asarray(self.fluid(x, y), dtype=bool) if fluid_only else np.ones(len(x), bool)
+        if self.solids:
+            keep &= self.outside_solids(np.column_stack([x, y]))
         if self.hex_fitted:  # the odd rows' first point would sit on the left side
             keep &= ~((gy % 2 == 1) & (gx == 0))
         ids = (gx * ny + gy).astype(np.int64)

@@ -3,6 +3,7 @@
 Each side is ``periodic`` (in pairs: both sides of an axis or neither), a ``slip`` or
 ``noslip`` mirror wall, or ``open`` (nothing there: a free surface may face it). The
 slabs cut x; a periodic y axis is made of images on each rank (pulph/neighbourhood.py).
+Solids inside the box (pulph/solids.py) add walls of any orientation.
 """
 
 from __future__ import annotations
@@ -21,11 +22,13 @@ KINDS = ("periodic", "slip", "noslip", "open")
 
 @dataclass(frozen=True)
 class Box:
-    """lo, hi : corners [m], tuples of DIM; sides : side name -> one of KINDS."""
+    """lo, hi : corners [m], tuples of DIM; sides : side name -> one of KINDS; solids :
+    pulph.solids.Solid polygons inside the box."""
 
     lo: tuple
     hi: tuple
     sides: dict
+    solids: tuple = ()
 
     def validate(self) -> None:
         """Raise ConfigError for an unknown side kind or an unpaired periodic side."""
@@ -40,6 +43,10 @@ class Box:
         for axis in range(DIM):
             if not self.hi[axis] > self.lo[axis]:
                 raise ConfigError(f"the box has no extent along axis {axis}")
+        if self.solids:
+            from pulph.solids import validate
+
+            validate(self.solids, self.lo, self.hi)
 
     def periodic(self, axis: int) -> bool:
         return any(self.sides[s] == "periodic" for s, (ax, _) in SIDES.items() if ax == axis)
@@ -67,9 +74,17 @@ def wrap_periodic(coord: np.ndarray, lo: float, length: float) -> None:
 
 
 def crossed_walls(box: Box, pos: np.ndarray) -> tuple[np.ndarray, list]:
-    """Rows of ``pos`` float64[n, DIM] [m] beyond a wall side of ``box`` (the fluid crossed
-    it), and for each such row the side's name."""
+    """Rows of ``pos`` float64[n, DIM] [m] beyond a wall side of ``box`` or inside one of its
+    solids (the fluid crossed a wall), and for each such row the side's name ("solid k"
+    for the k-th solid)."""
     rows, names = [], []
+    if box.solids:
+        from pulph.solids import inside
+
+        k = inside(box.solids, pos)
+        hit = np.flatnonzero(k >= 0)
+        rows.append(hit)
+        names += [f"solid {int(j)}" for j in k[hit]]
     for side, (axis, end) in SIDES.items():
         if box.sides[side] not in ("slip", "noslip"):
             continue

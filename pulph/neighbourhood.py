@@ -2,7 +2,8 @@
 
 Built once per step (:meth:`Neighbourhood.build`): the owned rows, the halo rows received
 from the neighbouring slabs (x-shifted across a periodic seam), the ghost rows mirrored
-across each wall, and CSR neighbour lists of the owned rows sorted by global key. Within
+across each wall of a solid inside the box (pulph/solids.py) and then across each wall side
+of the box, and CSR neighbour lists of the owned rows sorted by global key. Within
 the step, :meth:`refresh_state` brings a stage's state into every row and
 :meth:`refresh` the halo and ghost rows of fields a later loop reads from neighbours, by
 each field's ghost rule (pulph/physics/walls.py).
@@ -12,16 +13,20 @@ from __future__ import annotations
 
 import numpy as np
 
+from pulph import solids as solid_walls
 from pulph.neighbours.cells import neighbour_lists
 from pulph.physics.groups import Pairs
 from pulph.physics.walls import (
+    KINDS,
     MIRROR_X,
     MIRROR_Y,
     SHIFT_DOWN,
     SHIFT_UP,
     ghost_key,
     mirror_rows,
+    mirror_rows_affine,
     mirror_state,
+    mirror_state_affine,
 )
 from pulph.state import Field, GhostLayer, Local
 
@@ -37,15 +42,26 @@ class Neighbourhood:
     gravity float64[2] [m/s^2], rho0 [kg/m^3], c0 [m/s] (ghost pressure); h [m];
     fields : the extra state.Field specs the run's loops read; periodic_y : (lo, hi) [m]
     of a periodic y axis, or None (its images are made on each rank: the slabs cut x only).
+    solids : pulph.solids.Solid inside the box (lo, hi) [m] (``box``), whose walls mirror
+    with the spring range ``solid_r0`` [m], their ghosts' mass ramped over ``blend`` [m]
+    between two edges' cells (solids.cell_weight).
     """
 
     def __init__(self, slabs, walls, gravity, rho0, c0, h, fields=(), periodic_y=None,
-                 spring_r0=None):
+                 spring_r0=None, solids=(), box=None, solid_r0=0.0, blend=0.0):
         self.slabs, self.walls, self.periodic_y = slabs, walls, periodic_y
         # the wall spring's range [m] of each wall (index as in ``walls``; 0 = none)
         self.spring_r0 = list(spring_r0) if spring_r0 is not None else [0.0] * len(walls)
         self.gravity, self.rho0, self.c0, self.h = gravity, rho0, c0, h
-        self.has_walls = bool(walls)
+        self.solids = tuple(solids)
+        self.box = box  # (lo, hi) [m] of the box, with solids
+        self.mirrors = solid_walls.mirrors(self.solids, *box) if self.solids else []
+        self.solid_r0 = solid_r0
+        # the width [m] over which a solid's ghost mass ramps between two edges' cells
+        self.blend = blend
+        # sort keys count image kinds in units of KINDS per solid wall (walls.ghost_key)
+        self.n_kinds = KINDS * (1 + len(self.mirrors))
+        self.has_walls = bool(walls) or bool(self.mirrors)
         self.fields = tuple(fields) + ((WALL_FIELD,) if self.has_walls else ())
         self.loc: Local | None = None
         self.plan = None
@@ -90,17 +106,38 @@ class Neighbourhood:
                 gpos[:, 1] += shift
                 add(GhostLayer(1, 0.0, False, src, row, shift), gpos, bits)
         ranges = []
+        n_real = row  # particles and their images: what a solid's walls mirror
+        for k, m in enumerate(self.mirrors):
+            src = np.flatnonzero(m.reach(cur_pos[:n_real], radius)).astype(np.int64)
+            gpos = m.apply(cur_pos[src])
+            # only in the cell of its edge (behind a corner the strips overlap), and not
+            # among the fluid beyond a thin solid
+            weight = solid_walls.cell_weight(self.mirrors, k, gpos, self.blend)
+            keep = (weight > 0.0) & ~self._in_fluid(gpos)
+            src, gpos = src[keep], gpos[keep]
+            ranges.append((row, row + len(src), self.solid_r0))
+            add(GhostLayer(0, 0.0, m.no_slip, src, row, S=m.S, c=m.c,
+                           weight=weight[keep]), gpos, (k + 1) * KINDS)
         for (axis, w, no_slip), r0 in zip(self.walls, self.spring_r0, strict=True):
-            src = np.flatnonzero(np.abs(cur_pos[:, axis] - w) < radius).astype(np.int64)
+            near = np.abs(cur_pos[:, axis] - w) < radius
+            if self.solids:  # not the fluid above a part of the side a solid covers
+                end = int(w != self.box[0][axis])
+                real = np.arange(len(cur_pos)) < n_real
+                near &= ~(real & solid_walls.covered(self.solids, *self.box, axis, end,
+                                                     cur_pos))
+            src = np.flatnonzero(near).astype(np.int64)
             gpos = cur_pos[src].copy()
             gpos[:, axis] = 2.0 * w - gpos[:, axis]
+            if self.solids:  # a solid's ghost mirrored back into the box: not a ghost
+                keep = (src < n_real) | self._outside_box(gpos)
+                src, gpos = src[keep], gpos[keep]
             ranges.append((row, row + len(src), r0))
             add(GhostLayer(axis, w, no_slip, src, row), gpos,
                 MIRROR_X if axis == 0 else MIRROR_Y)
         loc = Local(n_own, plan.n_recv, row - n_own - plan.n_recv, self.fields)
         loc.layers = layers
         loc.ids[:] = cur_ids
-        loc.key[:] = ghost_key(cur_ids, cur_kind)
+        loc.key[:] = ghost_key(cur_ids, cur_kind, self.n_kinds)
         loc.pos[:] = cur_pos
         loc.mass[:n_own] = mass
         loc.mass[n_own:n_own + plan.n_recv] = halo_mass
@@ -110,6 +147,16 @@ class Neighbourhood:
             loc.spring_r0[a:b] = r0
         start, index = neighbour_lists(n_own, loc.pos, radius, loc.key)
         self.pairs = Pairs(n_own, start, index, self.h)
+
+    def _outside_box(self, pos):
+        """bool[m]: rows of ``pos`` outside the box (or on its sides)."""
+        lo, hi = self.box
+        return ~((pos[:, 0] > lo[0]) & (pos[:, 0] < hi[0]) & (pos[:, 1] > lo[1])
+                 & (pos[:, 1] < hi[1]))
+
+    def _in_fluid(self, pos):
+        """bool[m]: rows of ``pos`` inside the box and outside every solid."""
+        return ~self._outside_box(pos) & (solid_walls.inside(self.solids, pos) < 0)
 
     def refresh_state(self, pos, vel, rho, mass=None):
         """Owned stage state into the local rows; halo by exchange; ghosts by mirroring.
@@ -132,6 +179,14 @@ class Neighbourhood:
                 loc.pos[s:e], loc.vel[s:e] = loc.pos[g.src], loc.vel[g.src]
                 loc.pos[s:e, g.axis] += g.shift
                 loc.rho[s:e], loc.mass[s:e] = loc.rho[g.src], loc.mass[g.src]
+                continue
+            if g.S is not None:  # a wall of a solid
+                pg, vg, rg, mg = mirror_state_affine(g.S, g.c, g.no_slip, self.gravity,
+                                                     self.rho0, self.c0, loc.pos[g.src],
+                                                     loc.vel[g.src], loc.rho[g.src],
+                                                     loc.mass[g.src])
+                loc.pos[s:e], loc.vel[s:e], loc.rho[s:e] = pg, vg, rg
+                loc.mass[s:e] = mg * g.weight
                 continue
             pg, vg, rg, mg = mirror_state(g.axis, g.wall, g.no_slip, self.gravity, self.rho0,
                                           self.c0, loc.pos[g.src], loc.vel[g.src],
@@ -166,8 +221,14 @@ class Neighbourhood:
         for g in loc.layers:
             s, e = g.first, g.first + len(g.src)
             for a, (_, rule) in zip(arrays, fields, strict=True):
-                a[s:e] = a[g.src] if g.shift else mirror_rows(
-                    rule, g.axis, g.no_slip, a[g.src], self.gravity, self.rho0, self.c0)
+                if g.shift:
+                    a[s:e] = a[g.src]
+                elif g.S is not None:
+                    a[s:e] = mirror_rows_affine(rule, g.S, g.no_slip, a[g.src], self.gravity,
+                                                self.rho0, self.c0)
+                else:
+                    a[s:e] = mirror_rows(rule, g.axis, g.no_slip, a[g.src], self.gravity,
+                                         self.rho0, self.c0)
 
 
 class LocalRows(Neighbourhood):

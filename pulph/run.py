@@ -98,7 +98,9 @@ def plan_lines(sim) -> list[str]:
         f"c0={case.c0:.4g} m/s, nu={case.nu:.4g} m^2/s, free-surface detection="
         f"{'on' if sim.has_free_surface else 'off'}, walls: "
         + (", ".join(f"{'xy'[a]}={w:g} ({'no-slip' if ns else 'slip'})"
-                     for a, w, ns in sim.walls) or "none"),
+                     for a, w, ns in sim.walls) or "none")
+        + (f"; {len(case.solids)} solid(s) inside the box with {len(sim.nb.mirrors)} "
+           f"mirror wall(s)" if case.solids else ""),
         f"ranks {sim.size}, halo radius {sim.radius:.4g} m",
     ]
     for r in range(sim.size):

@@ -35,6 +35,7 @@ from pulph.parallel.slabs import balanced_bounds, imbalance
 from pulph.physics.timestep import substeps
 from pulph.physics.wallforce import pair_repulsion, spring_omega2, spring_range, wall_repulsion
 from pulph.schemes import Scene
+from pulph.solids import corner_repulsion, corners, distance_to_walls, mirrors
 from pulph.warmup import warm_up
 
 log = logging.getLogger(__name__)
@@ -71,6 +72,11 @@ class Simulation:
         self.skin_max = max(SKIN, 0.5 * SKIN_MOTION * case.mach * choice.cfl)
         self.radius = 2.0 * self.h * (1.0 + self.skin_max)
         self.nbr_radius = 2.0 * self.h * (1.0 + SKIN)
+        # a wall of a solid that is not horizontal mirrors across x: a ghost within the
+        # radius of a slab may come from a particle up to twice the radius beyond the
+        # ghost, so the halo (and the narrowest slab) is three radii wide
+        across_x = any(abs(m.n[0]) > 1e-12 for m in mirrors(case.solids, case.lo, case.hi))
+        self.radius *= 3.0 if across_x else 1.0
         self.gravity = np.asarray(case.gravity, dtype=np.float64)
         self.bounds = balanced_slab_bounds(case, comm, self.radius)
         self.slabs = Slabs(comm, case.lo[0], case.hi[0], box.periodic(0), self.bounds,
@@ -82,8 +88,9 @@ class Simulation:
                               f"lattice (dx={case.dx:g} m in the box {case.lo} to {case.hi})")
         # a free surface wherever the fluid has one: an open side, or a box it does not fill
         nx, ny = case.lattice_shape()
+        room = nx * ny if not case.solids else len(case.columns(np.arange(nx), False)[0])
         self.has_free_surface = choice.free_surface and (box.has_open_side()
-                                                         or self.n_total < nx * ny)
+                                                         or self.n_total < room)
         self.scheme = choice.build(Scene(case.dx, self.h, case.c0, case.rho0, case.nu,
                                          tuple(case.gravity), self.has_free_surface))
         warm_up(comm, [self.scheme])  # compile its loops, rank 0 first
@@ -106,10 +113,16 @@ class Simulation:
         self.spring_omega2 = spring_omega2(self.h, case.c0)
         # the contact spring's range over a particle's size (0: the scheme has none)
         self.contact = float(getattr(self.scheme.options, "contact", 0.0))
+        # the walls of solids: no lattice point is closer than dx/2 to one (Case.columns),
+        # so dx is their image gap
+        self.solid_r0 = spring_range(case.dx) if case.solids else 0.0
+        self.corners = corners(case.solids, case.lo, case.hi)
         self.nb = Neighbourhood(self.slabs, self.walls, self.gravity, case.rho0, case.c0,
                                 self.h, self.scheme.fields(),
                                 (case.lo[1], case.hi[1]) if box.periodic(1) else None,
-                                spring_r0=self.spring_r0)
+                                spring_r0=self.spring_r0, solids=case.solids,
+                                box=(tuple(case.lo), tuple(case.hi)),
+                                solid_r0=self.solid_r0, blend=case.dx)
         self.probes = np.asarray(case.probes if self.has_free_surface else (), np.float64)
         if len(self.probes):  # the probes read the classes: classify the initial state
             self._begin_step()
@@ -176,6 +189,8 @@ class Simulation:
             if len(rows):
                 wall_repulsion(self.nb.pairs, rows, self.nb.loc.pos, self.nb.loc.spring_r0,
                                self.spring_omega2, dvel)
+            if self.corners:  # the corners of solids, where no image of its own is
+                corner_repulsion(self.corners, pos, self.solid_r0, self.spring_omega2, dvel)
         if self.contact > 0.0:  # the contact spring between fluid rows, docs/method.md §6
             loc = self.nb.loc
             wall_r0 = loc.spring_r0 if self.nb.has_walls else np.zeros(len(loc.pos))
@@ -196,6 +211,8 @@ class Simulation:
         near = np.zeros(len(pos), dtype=bool)
         for (axis, w, _), r0 in zip(self.walls, self.spring_r0, strict=True):
             near |= np.abs(pos[:, axis] - w) < r0
+        if self.nb.mirrors:  # the walls of solids (segments, their ends included)
+            near |= distance_to_walls(self.nb.mirrors, pos) < self.solid_r0
         return np.flatnonzero(near)
 
     def _umax(self):
@@ -306,8 +323,11 @@ class Simulation:
         return True
 
     # ------------------------------------------------------------------- a run
-    def run(self, n_steps: int | None = None, progress_every: float = 10.0):
-        """Step to t_end (or ``n_steps`` steps), with the outputs due. Collective."""
+    def run(self, n_steps: int | None = None, progress_every: float = 10.0,
+            finish: bool = True):
+        """Step to t_end (or ``n_steps`` steps), with the outputs due; then the end state's
+        outputs, unless ``finish`` is False (a caller that runs in pieces, watching the
+        state between them, calls ``outputs.finish`` once at its end). Collective."""
         left = max(self.n_steps - self.step_count, 0) if n_steps is None else n_steps
         self.outputs.start(self)
         last_report = time.monotonic()
@@ -334,7 +354,8 @@ class Simulation:
         if self.split_steps:
             log.info("the force criterion split %d of %d steps (into at most %d substeps)",
                      self.split_steps, self.step_count, self.max_split)
-        self.outputs.finish(self)
+        if finish:
+            self.outputs.finish(self)
 
     def gather(self):
         """Collective: all particles on every rank, sorted by id (tests, small runs)."""

@@ -30,7 +30,7 @@ class Field:
     doc: str = ""
 
 
-# the state of every row: global id, neighbour sort key (id * 4 + mirror kind), position
+# the state of every row: global id, neighbour sort key (id * kinds + image kind), position
 # [m], velocity [m/s], density [kg/m^3] and mass [kg/m]
 STATE = (Field("ids", (), np.int64), Field("key", (), np.int64), Field("pos", (2,)),
          Field("vel", (2,)), Field("rho", fill=1.0), Field("mass"))
@@ -40,7 +40,8 @@ STATE = (Field("ids", (), np.int64), Field("key", (), np.int64), Field("pos", (2
 class GhostLayer:
     """Image rows of rows ``src``: mirrored across the wall x_axis = ``wall`` (shift = 0),
     or, for a periodic axis the slabs do not cut, the same particles shifted by ``shift``
-    [m] along ``axis`` (every field copied)."""
+    [m] along ``axis`` (every field copied); or, with ``S`` given, mirrored across a wall of
+    a solid, r -> S r + c (pulph/solids.py; ``axis`` and ``wall`` unused)."""
 
     axis: int
     wall: float
@@ -48,6 +49,9 @@ class GhostLayer:
     src: np.ndarray  # int64 source rows (owned, halo or earlier ghosts)
     first: int  # first ghost row
     shift: float = 0.0
+    S: np.ndarray | None = None  # float64[2, 2] of a solid's mirror
+    c: np.ndarray | None = None  # float64[2] [m]
+    weight: np.ndarray | None = None  # float64[len(src)]: a solid's ghost mass fraction
 
 
 class Local:

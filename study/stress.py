@@ -1,17 +1,23 @@
 """The stability stress suite (issue 15): every scene, each scheme at its defaults, two
 resolutions, with what a run must show.
 
-    python study/stress.py [--level 1|2|both] [--only SCENE ...] [--jobs 2]
-                           [--schemes NAME ...] [--option KEY=VALUE ...]
+    python study/stress.py [--level 1|2|3|both] [--only SCENE ...] [--jobs 2]
+                           [--schemes NAME ...] [--option KEY=VALUE ...] [--keep DIR]
 
-Scenes (t_end in the scene's own time unit): the dam break to t sqrt(g/a) = 10; an
+Scenes (t_end in the scene's own time unit): the dam break to t sqrt(g/a) = 10, also
+with a block 0.4a high in its way (dam_obstacle) and up a 20-degree slope (dam_slope); an
 elliptic drop with a free surface all round (to t = 1 s); Taylor-Green vortices in a
 doubly periodic box at Re = 100 and 1000 (to t = 1 s, kinetic-energy decay rate against
 the exact 4 nu k^2); the hydrostatic tank to t sqrt(g/H) = 100; the standing wave at
-eps = 0.1 for 100 periods; the sloshing tank (L = 1 m, H = 0.5 m, lid at 1 m) shaken at
-its first natural frequency with X0 = 0.01 m for 10 natural periods. Not built yet: the
-standing wave's breaking steepness. Schemes: delta-plus-SPH (h = 2dx) and ULPH-ESDT (h = 1.35dx, its
-tuned defaults). Level 1 is the coarse resolution, level 2 twice as fine.
+eps = 0.1 for 100 periods, and at eps = 0.2 to 0.5 for 10 periods (wave_eps*: the
+steepest standing wave is near eps = 0.2, so the steeper ones break); the sloshing tank
+(L = 1 m, H = 0.5 m, lid at 1 m) shaken at its first natural frequency with X0 = 0.01 m
+for 10 natural periods. Schemes: delta-plus-SPH (h = 2dx) and ULPH-ESDT (h = 1.35dx, its
+tuned defaults). Level 1 is the coarse resolution, level 2 twice as fine; level 3, four
+times as fine, exists for the dam break only (a/100). ``--keep DIR`` writes each run's
+outputs (diagnostics, snapshots, a checkpoint every 10 minutes of wall time) into
+DIR/SCENE_SCHEME_LEVEL, so that a long run that stops can be continued or traced from
+its last checkpoint.
 
 Each run, on one rank (``--jobs`` at a time), reports: reached the end or not (when, and
 the stop message: where and why); the energy measure (conservative scenes: max |Em/E0 -
@@ -49,12 +55,22 @@ def scene_sets(scene: str, level: int) -> tuple[str, list[str]]:
     f = 2 ** (level - 1)
     return {
         "dam_break": ("dam_break", [f"dx={0.02 / f:g}", f"t_end={10 * math.sqrt(0.5 / G):.6g}"]),
+        # walls inside the box (pulph/solids.py): a block in the surge's way, and a slope
+        "dam_obstacle": ("dam_break", [f"dx={0.02 / f:g}", "obstacle=0.4",
+                                       f"t_end={10 * math.sqrt(0.5 / G):.6g}"]),
+        "dam_slope": ("dam_break", [f"dx={0.02 / f:g}", "slope=20",
+                                    f"t_end={10 * math.sqrt(0.5 / G):.6g}"]),
         "drop": ("elliptic_drop", [f"dx={0.04 / f:g}", "t_end=1"]),
         "vortex_re100": ("taylor_green", [f"dx={0.02 / f:g}", "re=100", "t_end=1"]),
         "vortex_re1000": ("taylor_green", [f"dx={0.02 / f:g}", "re=1000", "t_end=1"]),
         "tank": ("hydrostatic_tank", [f"dx={0.04 / f:g}", "tg=100"]),
         "wave": ("standing_wave", [f"dx={0.04 / f:g}", "length=1", "periods=100",
                                    "snapshots=0"]),
+        # steeper standing waves, up to and past breaking (a standing wave's height
+        # cannot exceed about 0.2 of its wavelength: Penney & Price 1952), for 10 periods
+        **{f"wave_eps{e:g}": ("standing_wave", [f"dx={0.04 / f:g}", "length=1", f"eps={e:g}",
+                                                "periods=10", "snapshots=0"])
+           for e in (0.2, 0.3, 0.4, 0.5)},
         # shaken at its first natural frequency: the linear response grows without bound,
         # so the waves steepen, break and reach the lid
         "sloshing": ("sloshing", [f"dx={0.02 / f:g}", "x0=0.01", "omega_ratio=1",
@@ -62,41 +78,51 @@ def scene_sets(scene: str, level: int) -> tuple[str, list[str]]:
     }[scene]
 
 
-def run_watched(case, every: int = 20) -> dict:
+def run_watched(case, every: int = 20, out_dir: Path | None = None,
+                checkpoint_s: float = 600.0) -> dict:
     """Run ``case`` on one rank to its end or its stop, watching it every ``every`` steps:
     {"sim", "why" ("end" or the stop message), "n0" (particles at the start), "max_drho"
-    (max abs(rho/rho0 - 1)), "mass_min", "mass_max" [kg/m], "wall_s"}."""
+    (max abs(rho/rho0 - 1)), "mass_min", "mass_max" [kg/m], "wall_s"}. With ``out_dir``,
+    the run's outputs go there, with a checkpoint every ``checkpoint_s`` s of wall time."""
     import numpy as np
     from mpi4py import MPI
 
     from pulph.simulation import Simulation, Unstable
 
     t0 = time.monotonic()
-    sim = Simulation(case, MPI.COMM_SELF, None)
+    if out_dir is not None:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    sim = Simulation(case, MPI.COMM_SELF, out_dir)
+    last_checkpoint = time.monotonic()
     out = {"sim": sim, "why": "end", "n0": sim.n_total, "max_drho": 0.0,
            "mass_min": float(sim.mass.min()), "mass_max": float(sim.mass.max())}
     try:
         while sim.step_count < sim.n_steps:
-            sim.run(min(every, sim.n_steps - sim.step_count))
+            sim.run(min(every, sim.n_steps - sim.step_count), finish=False)
             out["max_drho"] = max(out["max_drho"],
                                   float(np.abs(sim.rho / case.rho0 - 1.0).max()))
             out["mass_min"] = min(out["mass_min"], float(sim.mass.min()))
             out["mass_max"] = max(out["mass_max"], float(sim.mass.max()))
+            if out_dir is not None and time.monotonic() - last_checkpoint > checkpoint_s:
+                sim.outputs.checkpoint(sim)
+                last_checkpoint = time.monotonic()
     except Unstable as e:
         out["why"] = str(e)
+    sim.outputs.finish(sim)  # the last diagnostics row (and snapshot with out_dir)
     out["wall_s"] = time.monotonic() - t0
     return out
 
 
 def one(job) -> dict:
-    scene, scheme, level, options = job
+    scene, scheme, level, options, keep = job
     import numpy as np
 
     from pulph.case import build_case
 
     name, sets = scene_sets(scene, level)
     case = build_case(name, sets + SCHEMES[scheme], list(options))
-    w = run_watched(case)
+    w = run_watched(case, out_dir=None if keep is None
+                    else Path(keep) / f"{scene}_{scheme}_{level}")
     sim, why, drho = w["sim"], w["why"], w["max_drho"]
     n0 = w["n0"]
     em = sim.diag.array("mechanical_energy")
@@ -111,7 +137,7 @@ def one(job) -> dict:
            "wall_s": w["wall_s"], "split": int(sim.split_steps),
            "max_split": int(sim.max_split), "steps": int(sim.step_count),
            "commit": code_commit()}
-    if scene == "dam_break":
+    if scene.startswith("dam_"):
         release = 1.5 * case.rho0 * G * 0.5**3
         row["energy"] = float((em - em[0]).max() / release)
         row["energy_what"] = "max (Em-Em0)/release"
@@ -170,16 +196,23 @@ def table(rows) -> list[str]:
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--level", choices=["1", "2", "both"], default="1")
-    ap.add_argument("--only", nargs="*", default=["dam_break", "drop", "vortex_re100",
+    ap.add_argument("--level", choices=["1", "2", "3", "both"], default="1")
+    ap.add_argument("--only", nargs="*", default=["dam_break", "dam_obstacle", "dam_slope",
+                                                  "drop", "vortex_re100",
                                                   "vortex_re1000", "tank", "wave",
-                                                  "sloshing"])
+                                                  "wave_eps0.2", "wave_eps0.3",
+                                                  "wave_eps0.4", "wave_eps0.5", "sloshing"])
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--schemes", nargs="*", default=list(SCHEMES), choices=list(SCHEMES))
     ap.add_argument("--option", nargs="*", default=[], help="scheme options KEY=VALUE")
+    ap.add_argument("--keep", default=None, metavar="DIR",
+                    help="write each run's outputs and checkpoints into DIR/SCENE_SCHEME_LEVEL")
     a = ap.parse_args()
     levels = [1, 2] if a.level == "both" else [int(a.level)]
-    jobs = [(s, k, lv, tuple(a.option)) for lv in levels for s in a.only for k in a.schemes]
+    if 3 in levels and set(a.only) != {"dam_break"}:
+        ap.error("level 3 exists for the dam break only: --level 3 --only dam_break")
+    jobs = [(s, k, lv, tuple(a.option), a.keep) for lv in levels for s in a.only
+            for k in a.schemes]
     with ProcessPoolExecutor(a.jobs) as ex:
         new = list(ex.map(one, jobs))
     path = OUT.with_suffix(".json")

@@ -11,6 +11,12 @@ rebuilt locally from owned and halo rows at every stage (no exchange needed):
     density      rho_g = rho0 + p_g / c0^2, mass scaled so that V_g = V_i
     grad rho     (grad rho)_g,a = -(grad rho)_i,a + 2 rho0 g_a / c0^2
     grad u       G_g = S_u G_i S, S_u = S (free slip) or -I (no slip)
+
+The walls of solids inside the box (pulph/solids.py) are mirrors of any orientation,
+r_g = S r + c with S = I - 2 n n^T (n the wall's unit normal); their rules are the
+same with that S (the ``*_affine`` functions):
+    density      rho_g from p_g = p_i + rho0 g.(r_g - r_i)
+    grad rho     (grad rho)_g = S (grad rho)_i + (rho0 / c0^2) (I - S) g
 """
 
 from __future__ import annotations
@@ -41,6 +47,56 @@ def mirror_state(axis, wall, no_slip, gravity, rho0, c0, pos, vel, rho, mass):
     rho_g = rho + dp / (c0 * c0)
     mass_g = mass * (rho_g / rho)
     return pos_g, vel_g, rho_g, mass_g
+
+
+def mirror_state_affine(S, c, no_slip, gravity, rho0, c0, pos, vel, rho, mass):
+    """Ghost kinematics and density across a mirror r -> S r + c (S float64[2, 2]
+    symmetric, c float64[2] [m]); otherwise as :func:`mirror_state`."""
+    pos_g = pos @ S + c
+    vel_g = -vel if no_slip else vel @ S
+    rho_g = rho + rho0 * ((pos_g - pos) @ gravity) / (c0 * c0)
+    return pos_g, vel_g, rho_g, mass * (rho_g / rho)
+
+
+def mirror_rows_affine(rule, S, no_slip, values, gravity, rho0, c0):
+    """Ghost values of a field across a mirror of matrix S, by the field's ghost rule
+    (module docstring; fields laid out as for :func:`mirror_rows`)."""
+    if rule == "copy":
+        return values
+    if rule == "vector":
+        return values @ S
+    if rule == "density_gradient":
+        return values @ S + (rho0 / (c0 * c0)) * ((np.eye(2) - S) @ gravity)
+    if rule == "velocity_gradient":  # rows (du/dx, du/dy, dv/dx, dv/dy): S_u G S
+        su = -np.eye(2) if no_slip else S
+        g = values.reshape(-1, 2, 2)
+        return np.einsum("ab,ibc,cd->iad", su, g, S).reshape(values.shape)
+    if rule == "matrix":  # rows (xx, xy, yy) of a symmetric M: S M S
+        m = np.stack([values[:, [0, 1]], values[:, [1, 2]]], axis=1)
+        out = np.einsum("ab,ibc,cd->iad", S, m, S)
+        return np.column_stack([out[:, 0, 0], out[:, 0, 1], out[:, 1, 1]])
+    raise ValueError(f"unknown ghost rule {rule!r}; valid: " + ", ".join(GHOST_RULES))
+
+
+def limit_shift_toward_mirrors(pos, du, mirrors, dt, frac):
+    """:func:`limit_shift_toward_walls` for the walls of solids (pulph/solids.Mirror), in
+    place: on the rows on the fluid side of each edge's line, toward the edge's nearest
+    point (an end of it beyond the edge). Returns the number of rows limited."""
+    if frac <= 0.0:
+        return 0
+    count = 0
+    for m in mirrors:
+        rows, d, s = m.toward(pos)
+        if not len(rows):
+            continue
+        toward = np.einsum("ij,ij->i", du[rows], s)
+        cap = frac * d / dt
+        over = toward > cap
+        if np.any(over):
+            r = rows[over]
+            du[r] -= ((toward[over] - cap[over])[:, None]) * s[over]
+            count += int(np.count_nonzero(over))
+    return count
 
 
 def limit_shift_toward_walls(pos, du, walls, dt, frac):
@@ -104,10 +160,14 @@ MIRROR_X, MIRROR_Y, SHIFT_UP, SHIFT_DOWN = 1, 2, 4, 8
 KINDS = 16
 
 
-def ghost_key(ids, kinds):
-    """Global sort key of rows: id * KINDS + image kind bits (unique among the neighbours of
-    any row; the order of (id, kind) is that of the key)."""
-    return ids.astype(np.int64) * KINDS + kinds
+# a row mirrored by the k-th wall of a solid (pulph/solids.py) has (k + 1) * KINDS added
+# to its kind; a run's keys then count kinds in units of KINDS * (1 + its solid walls)
+
+
+def ghost_key(ids, kinds, n_kinds=KINDS):
+    """Global sort key of rows: id * n_kinds + image kind (unique among the neighbours of
+    any row; the order of (id, kind) is that of the key). n_kinds : more than any kind."""
+    return ids.astype(np.int64) * n_kinds + kinds
 
 
 def mirror_matrix(axis, m):

@@ -18,7 +18,7 @@ import numpy as np
 
 from pulph.physics import freesurface
 from pulph.physics.timestep import time_step
-from pulph.physics.walls import limit_shift_toward_walls
+from pulph.physics.walls import limit_shift_toward_mirrors, limit_shift_toward_walls
 from pulph.state import Field
 
 
@@ -163,6 +163,10 @@ class Scheme:
             loc = nb.loc
             limit_shift_toward_walls(loc.pos[:loc.n_own], loc.du[:loc.n_own], nb.walls,
                                      self.time_step(), float(self.options.shift_wall))
+            if nb.mirrors:  # the walls of solids inside the box
+                limit_shift_toward_mirrors(loc.pos[:loc.n_own], loc.du[:loc.n_own],
+                                           nb.mirrors, self.time_step(),
+                                           float(self.options.shift_wall))
 
     def _detect(self, nb):
         loc = nb.loc

@@ -114,3 +114,37 @@ def test_split_steps_are_the_same_on_every_rank_count(extra):
                 verdict += f" {name} differs by {err:.3g} relative"
     verdict = world.bcast(verdict, root=0)
     assert verdict == ""
+
+
+@pytest.mark.mpi(min_size=2)
+@pytest.mark.parametrize("extra", SCHEMES, ids=lambda e: e[0])
+def test_a_solid_across_slabs_is_the_same_on_every_rank_count(extra):
+    """The tank with a block in its middle (walls inside the box, pulph/solids.py): the
+    slabs cut the block (two ranks at its middle, three beside its faces), so its ghosts
+    come from owned and halo rows alike; the particles are those of one rank, and the
+    coarse lattice moves them (a state at rest would hide a missing ghost)."""
+    world = MPI.COMM_WORLD
+
+    def run(comm):
+        case = build_case("hydrostatic_tank", ["dx=0.05", "block=0.4", *extra])
+        sim = Simulation(case, comm, None)
+        sim.run(60)
+        return sim, sim.gather()
+
+    par, pg = run(world)
+    cuts = par.bounds[1:-1]
+    verdict = ""
+    if world.rank == 0:
+        ser, sg = run(MPI.COMM_SELF)
+        (block,) = ser.case.solids
+        x0, x1 = block.vertices[0][0], block.vertices[1][0]
+        if not np.any(np.abs(cuts - 0.5 * (x0 + x1)) < 0.5 * (x1 - x0) + par.radius):
+            verdict = f"no slab bound {cuts} near the block [{x0}, {x1}]"
+        if np.abs(sg["vel"]).max() < 1e-6:
+            verdict += " nothing moved"
+        for name in ("pos", "vel", "rho", "mass"):
+            err = np.abs(pg[name] - sg[name]).max() / np.abs(sg[name]).max()
+            if err > 1e-9:
+                verdict += f" {name} differs by {err:.3g} relative"
+    verdict = world.bcast(verdict, root=0)
+    assert verdict == ""
