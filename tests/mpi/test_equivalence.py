@@ -11,6 +11,16 @@ STEPS = 50
 SCHEMES = [["scheme=delta-plus-sph"], ["scheme=ulph-esdt", "h_dx=1.35"]]
 
 
+def _state_differences(pg, sg) -> str:
+    """What differs between two gathered states beyond 1e-9 of each field's scale."""
+    out = ""
+    for name in ("pos", "vel", "rho", "mass"):
+        err = np.abs(pg[name] - sg[name]).max() / np.abs(sg[name]).max()
+        if err > 1e-9:
+            out += f" {name} differs by {err:.3g} relative"
+    return out
+
+
 def _run(comm, extra):
     case = build_case("standing_wave", ["dx=0.02", "periods=10", *extra])  # dx = H/50
     sim = Simulation(case, comm, None)
@@ -108,10 +118,7 @@ def test_split_steps_are_the_same_on_every_rank_count(extra):
                 == (ser.split_steps, ser.max_split) and par.t == ser.t):
             verdict = (f"split {par.split_steps} (<= {par.max_split}) steps on "
                        f"{world.size} ranks, {ser.split_steps} (<= {ser.max_split}) on one")
-        for name in ("pos", "vel", "rho", "mass"):
-            err = np.abs(pg[name] - sg[name]).max() / np.abs(sg[name]).max()
-            if err > 1e-9:
-                verdict += f" {name} differs by {err:.3g} relative"
+        verdict += _state_differences(pg, sg)
     verdict = world.bcast(verdict, root=0)
     assert verdict == ""
 
@@ -142,9 +149,6 @@ def test_a_solid_across_slabs_is_the_same_on_every_rank_count(extra):
             verdict = f"no slab bound {cuts} near the block [{x0}, {x1}]"
         if np.abs(sg["vel"]).max() < 1e-6:
             verdict += " nothing moved"
-        for name in ("pos", "vel", "rho", "mass"):
-            err = np.abs(pg[name] - sg[name]).max() / np.abs(sg[name]).max()
-            if err > 1e-9:
-                verdict += f" {name} differs by {err:.3g} relative"
+        verdict += _state_differences(pg, sg)
     verdict = world.bcast(verdict, root=0)
     assert verdict == ""
