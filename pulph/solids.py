@@ -12,12 +12,12 @@ Behind a convex corner of a solid the strips behind its two edges overlap. A gho
 therefore counts only where its edge is the nearest wall edge (of all solids), with its
 mass ramped across the boundary between two edges' cells (:func:`cell_weight`): the solid
 is cut into the cells of its edges, and each point of it is the image of one fluid point.
-The fluid beyond a corner needs nothing more, it sees the corner filled by the edges'
-ghosts. A concave vertex inside the box would need a point mirror and is not supported
-(build such a shape of convex solids that do not touch). Where a solid meets a box side,
-the side mirrors the solid's ghosts on the other side of it, as it mirrors its own
-neighbours' ghosts at the box's corners; the ones that land back inside the box are
-dropped.
+The fluid beyond a corner sees the corner filled by the edges' ghosts; having no image of
+its own there, it feels the corner spring (:func:`corner_repulsion`). A concave vertex
+inside the box would need a point mirror and is not supported (build such a shape of
+convex solids that do not touch). Where a solid meets a box side, the side mirrors the
+solid's ghosts on the other side of it, as it mirrors its own neighbours' ghosts at the
+box's corners; the ones that land back inside the box are dropped.
 
 The lattice points of the initial state inside a solid or closer than dx/2 to one of its
 walls are not fluid (Case.columns), so no particle starts closer than dx to its image.
@@ -36,7 +36,7 @@ TOL = 1e-9  # relative to the box size: a vertex this close to a side lies on it
 
 @dataclass(frozen=True)
 class Solid:
-    """vertices : ((x, y), ...) [m] of a simple polygon, in either order; kind : "slip" or
+    """vertices : ((x, y), ...) [m] of a convex polygon, in either order; kind : "slip" or
     "noslip", the condition on all its walls."""
 
     vertices: tuple
