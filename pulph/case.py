@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from pulph import schemes
+from pulph import solids as solid_walls
 from pulph.config import CaseFileError, ConfigError, param, resolve
 from pulph.geometry import Box
 
@@ -159,11 +160,9 @@ class Case:
     def outside_solids(self, pos: np.ndarray) -> np.ndarray:
         """bool[m]: points of ``pos`` float64[m, 2] [m] outside every solid and at least
         dx/2 from each of their walls (so no particle starts closer than dx to its image)."""
-        from pulph import solids
-
-        walls = solids.mirrors(self.solids, self.lo, self.hi)
-        return ((solids.inside(self.solids, pos) < 0)
-                & (solids.distance_to_walls(walls, pos) >= (0.5 - 1e-6) * self.dx))
+        walls = solid_walls.mirrors(self.solids, self.lo, self.hi)
+        return ((solid_walls.inside(self.solids, pos) < 0)
+                & (solid_walls.distance_to_walls(walls, pos) >= (0.5 - 1e-6) * self.dx))
 
     def columns(self, ix: np.ndarray, fluid_only: bool = True):
         """Lattice points of columns ``ix``: (ids int64, x, y) of the fluid points only

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pulph import solids as solid_walls
 from pulph.config import ConfigError
 
 DIM = 2  # spatial dimension of every array and loop (positions are float64[n, DIM])
@@ -44,9 +45,7 @@ class Box:
             if not self.hi[axis] > self.lo[axis]:
                 raise ConfigError(f"the box has no extent along axis {axis}")
         if self.solids:
-            from pulph.solids import validate
-
-            validate(self.solids, self.lo, self.hi)
+            solid_walls.validate(self.solids, self.lo, self.hi)
 
     def periodic(self, axis: int) -> bool:
         return any(self.sides[s] == "periodic" for s, (ax, _) in SIDES.items() if ax == axis)
@@ -79,9 +78,7 @@ def crossed_walls(box: Box, pos: np.ndarray) -> tuple[np.ndarray, list]:
     for the k-th solid)."""
     rows, names = [], []
     if box.solids:
-        from pulph.solids import inside
-
-        k = inside(box.solids, pos)
+        k = solid_walls.inside(box.solids, pos)
         hit = np.flatnonzero(k >= 0)
         rows.append(hit)
         names += [f"solid {int(j)}" for j in k[hit]]

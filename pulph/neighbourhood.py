@@ -42,20 +42,22 @@ class Neighbourhood:
     gravity float64[2] [m/s^2], rho0 [kg/m^3], c0 [m/s] (ghost pressure); h [m];
     fields : the extra state.Field specs the run's loops read; periodic_y : (lo, hi) [m]
     of a periodic y axis, or None (its images are made on each rank: the slabs cut x only).
-    solids : pulph.solids.Solid inside the box (lo, hi) [m] (``box``), whose walls mirror
-    with the spring range ``solid_r0`` [m], their ghosts' mass ramped over ``blend`` [m]
-    between two edges' cells (solids.cell_weight).
+    solids : pulph.solids.Solid inside the box (lo, hi) [m] (``box``), whose walls
+    ``mirrors`` (solids.mirrors of them) mirror with the spring range ``solid_r0`` [m],
+    their ghosts' mass ramped over ``blend`` [m] between two edges' cells
+    (solids.cell_weight).
     """
 
     def __init__(self, slabs, walls, gravity, rho0, c0, h, fields=(), periodic_y=None,
-                 spring_r0=None, solids=(), box=None, solid_r0=0.0, blend=0.0):
+                 spring_r0=None, solids=(), mirrors=(), box=None, solid_r0=0.0,
+                 blend=0.0):
         self.slabs, self.walls, self.periodic_y = slabs, walls, periodic_y
         # the wall spring's range [m] of each wall (index as in ``walls``; 0 = none)
         self.spring_r0 = list(spring_r0) if spring_r0 is not None else [0.0] * len(walls)
         self.gravity, self.rho0, self.c0, self.h = gravity, rho0, c0, h
         self.solids = tuple(solids)
         self.box = box  # (lo, hi) [m] of the box, with solids
-        self.mirrors = solid_walls.mirrors(self.solids, *box) if self.solids else []
+        self.mirrors = list(mirrors)
         self.solid_r0 = solid_r0
         # the width [m] over which a solid's ghost mass ramps between two edges' cells
         self.blend = blend

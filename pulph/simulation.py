@@ -33,9 +33,15 @@ from pulph.parallel.comm import first_error
 from pulph.parallel.exchange import Slabs
 from pulph.parallel.slabs import balanced_bounds, imbalance
 from pulph.physics.timestep import substeps
-from pulph.physics.wallforce import pair_repulsion, spring_omega2, spring_range, wall_repulsion
+from pulph.physics.wallforce import (
+    corner_repulsion,
+    pair_repulsion,
+    spring_omega2,
+    spring_range,
+    wall_repulsion,
+)
 from pulph.schemes import Scene
-from pulph.solids import corner_repulsion, corners, distance_to_walls, mirrors
+from pulph.solids import corners, distance_to_walls, mirrors
 from pulph.warmup import warm_up
 
 log = logging.getLogger(__name__)
@@ -75,7 +81,8 @@ class Simulation:
         # a wall of a solid that is not horizontal mirrors across x: a ghost within the
         # radius of a slab may come from a particle up to twice the radius beyond the
         # ghost, so the halo (and the narrowest slab) is three radii wide
-        across_x = any(abs(m.n[0]) > 1e-12 for m in mirrors(case.solids, case.lo, case.hi))
+        self.mirrors = mirrors(case.solids, case.lo, case.hi)  # the walls of solids
+        across_x = any(abs(m.n[0]) > 1e-12 for m in self.mirrors)
         self.radius *= 3.0 if across_x else 1.0
         self.gravity = np.asarray(case.gravity, dtype=np.float64)
         self.bounds = balanced_slab_bounds(case, comm, self.radius)
@@ -121,7 +128,7 @@ class Simulation:
                                 self.h, self.scheme.fields(),
                                 (case.lo[1], case.hi[1]) if box.periodic(1) else None,
                                 spring_r0=self.spring_r0, solids=case.solids,
-                                box=(tuple(case.lo), tuple(case.hi)),
+                                mirrors=self.mirrors, box=(tuple(case.lo), tuple(case.hi)),
                                 solid_r0=self.solid_r0, blend=case.dx)
         self.probes = np.asarray(case.probes if self.has_free_surface else (), np.float64)
         if len(self.probes):  # the probes read the classes: classify the initial state

@@ -13,8 +13,8 @@ therefore counts only where its edge is the nearest wall edge (of all solids), w
 mass ramped across the boundary between two edges' cells (:func:`cell_weight`): the solid
 is cut into the cells of its edges, and each point of it is the image of one fluid point.
 The fluid beyond a corner sees the corner filled by the edges' ghosts; having no image of
-its own there, it feels the corner spring (:func:`corner_repulsion`). A concave vertex
-inside the box would need a point mirror and is not supported (build such a shape of
+its own there, it feels the corner spring (physics/wallforce.py ``corner_repulsion``). A
+concave vertex inside the box would need a point mirror and is not supported (build such a shape of
 convex solids that do not touch). Where a solid meets a box side, the side mirrors the
 solid's ghosts on the other side of it, as it mirrors its own neighbours' ghosts at the
 box's corners; the ones that land back inside the box are dropped.
@@ -172,26 +172,6 @@ def corners(solids, lo, hi) -> list[tuple]:
             t_in, t_out = (q - p) / np.hypot(*(q - p)), (r - q) / np.hypot(*(r - q))
             out.append((q.copy(), t_in, t_out))
     return out
-
-
-def corner_repulsion(corner_list, pos, r0, omega2, acc) -> None:
-    """The wall spring of a corner (docs/method.md §6), added to ``acc`` float64[m, 2]
-    [m/s^2] of rows ``pos`` float64[m, 2] [m]: a row in the wedge beyond a convex corner v
-    (past the end of the edge into v and before the start of the edge out of it) is in
-    neither edge's reach and so has no image of its own. It feels the spring of the image
-    it would have in the point mirror through v, at distance 2 rho (rho = |r - v|):
-
-        a += omega^2 (r0 - 2 rho) (r - v) / rho      for 2 rho < r0
-
-    r0 [m] the walls' spring range; omega2 [1/s^2]."""
-    for v, t_in, t_out in corner_list:
-        r = pos - v
-        rho = np.hypot(r[:, 0], r[:, 1])
-        rows = np.flatnonzero((2.0 * rho < r0) & (rho > 0.0) & (r @ t_in > 0.0)
-                              & (r @ t_out < 0.0))
-        if len(rows):
-            f = omega2 * (r0 - 2.0 * rho[rows]) / rho[rows]
-            acc[rows] += f[:, None] * r[rows]
 
 
 def inside(solids, pos: np.ndarray) -> np.ndarray:

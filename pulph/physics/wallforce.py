@@ -109,6 +109,28 @@ def pair_repulsion(pairs, st, wall_r0, contact, omega2, acc):
         acc[i, 1] += ay
 
 
+def corner_repulsion(corner_list, pos, r0, omega2, acc) -> None:
+    """The wall spring of a corner (docs/method.md §6), added to ``acc`` float64[m, 2]
+    [m/s^2] of rows ``pos`` float64[m, 2] [m], for the corners ``corner_list`` of
+    solids.corners (NumPy: few rows are near a corner): a row in the wedge beyond a
+    convex corner v
+    (past the end of the edge into v and before the start of the edge out of it) is in
+    neither edge's reach and so has no image of its own. It feels the spring of the image
+    it would have in the point mirror through v, at distance 2 rho (rho = |r - v|):
+
+        a += omega^2 (r0 - 2 rho) (r - v) / rho      for 2 rho < r0
+
+    r0 [m] the walls' spring range; omega2 [1/s^2]."""
+    for v, t_in, t_out in corner_list:
+        r = pos - v
+        rho = np.hypot(r[:, 0], r[:, 1])
+        rows = np.flatnonzero((2.0 * rho < r0) & (rho > 0.0) & (r @ t_in > 0.0)
+                              & (r @ t_out < 0.0))
+        if len(rows):
+            f = omega2 * (r0 - 2.0 * rho[rows]) / rho[rows]
+            acc[rows] += f[:, None] * r[rows]
+
+
 def compile_loops() -> None:
     """Compile (or load) the loops on arrays of the run's dtypes (pulph/warmup.py)."""
     pos = np.array([[0.0, 0.01], [0.0, -0.01]])

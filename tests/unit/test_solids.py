@@ -8,10 +8,10 @@ from mpi4py import MPI
 from pulph.config import ConfigError
 from pulph.geometry import Box, crossed_walls
 from pulph.physics import walls
+from pulph.physics.wallforce import corner_repulsion
 from pulph.solids import (
     Solid,
     cell_weight,
-    corner_repulsion,
     corners,
     inside,
     mirrors,
