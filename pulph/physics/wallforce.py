@@ -5,11 +5,18 @@ docs/method.md §6. Between an owned fluid row i and a wall row w (a mirror ghos
 closer than r0 = RANGE d0, a spring pushes i away from w (d0: the smallest distance
 between a particle of the initial lattice and its image across that wall):
 
-    a_i += omega^2 (r0 - r_iw) (r_i - r_w) / r_iw      for r_iw < r0,   omega = c0 / (2h)
+    a_i += omega^2 (r0 - r_iw) (r0 / r_iw)^2 (r_i - r_w) / r_iw    for r_iw < r0,
+    omega = c0 / (2h)
 
-It is zero for a fluid at rest beside a wall, derives from the potential
-omega^2 (r0 - r)^2 / 2 per unit mass (so it creates no energy), and is soft enough for
-the time step (omega dt = 0.75 cfl / 1.5 per pair).
+It is zero for a fluid at rest beside a wall and derives from the potential
+omega^2 r0^2 (r0/r - 1 + ln(r/r0)) per unit mass (so it creates no energy). Near r0 it is
+the linear spring omega^2 (r0 - r); the factor (r0/r)^2 makes the potential unbounded as
+r -> 0, so no particle of finite speed reaches its image. Why: at the wall plane a
+mirrored fluid pushes a particle neither way (its ghosts are the reflection of its
+neighbours), and the pair with its own image is O(r) there (the kernel's gradient), so
+the spring is all that holds a particle pressed into the wall. The linear spring's
+potential is bounded (omega^2 r0^2 / 2), and a particle at the bottom of a falling jet in
+the dam break beside a block (a/50, delta-plus-SPH) crossed the floor at 9 m/s.
 It is what stops the slow, pressure-free drift of a thinning free-surface film into the
 floor, which the continuity equation does not see: such a film spreads as it thins, its
 density stays at rho0, and no pressure builds to hold its lowest particles up.
@@ -66,7 +73,8 @@ def wall_repulsion(pairs, rows, pos, spring_r0, omega2, acc):
             r = math.sqrt(dx * dx + dy * dy)
             if r >= r0 or r == 0.0:
                 continue
-            f = omega2 * (r0 - r) / r
+            q = r0 / r
+            f = omega2 * (r0 - r) * q * q / r
             ax += f * dx
             ay += f * dy
         acc[i, 0] += ax
@@ -118,7 +126,7 @@ def corner_repulsion(corner_list, pos, r0, omega2, acc) -> None:
     neither edge's reach and so has no image of its own. It feels the spring of the image
     it would have in the point mirror through v, at distance 2 rho (rho = |r - v|):
 
-        a += omega^2 (r0 - 2 rho) (r - v) / rho      for 2 rho < r0
+        a += omega^2 (r0 - 2 rho) (r0 / (2 rho))^2 (r - v) / rho      for 2 rho < r0
 
     r0 [m] the walls' spring range; omega2 [1/s^2]."""
     for v, t_in, t_out in corner_list:
@@ -127,7 +135,8 @@ def corner_repulsion(corner_list, pos, r0, omega2, acc) -> None:
         rows = np.flatnonzero((2.0 * rho < r0) & (rho > 0.0) & (r @ t_in > 0.0)
                               & (r @ t_out < 0.0))
         if len(rows):
-            f = omega2 * (r0 - 2.0 * rho[rows]) / rho[rows]
+            q = r0 / (2.0 * rho[rows])  # the wall spring's stiffening, as in wall_repulsion
+            f = omega2 * (r0 - 2.0 * rho[rows]) * q * q / rho[rows]
             acc[rows] += f[:, None] * r[rows]
 
 

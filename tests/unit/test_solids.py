@@ -95,7 +95,8 @@ def test_the_cells_of_two_edges_share_a_ghost_by_weights_that_sum_to_one():
 
 def test_the_corner_spring_acts_in_the_wedge_only_and_pushes_away_from_the_corner():
     """A row beyond the block's top-left corner, closer to it than half the range, is
-    pushed straight away from it with omega^2 (r0 - 2 rho); beside a face (in an edge's
+    pushed straight away from it with omega^2 (r0 - 2 rho) (r0 / 2 rho)^2, the wall spring
+    of its image in the corner's point mirror; beside a face (in an edge's
     reach) or farther away, nothing."""
     cs = corners((BLOCK,), LO, HI)
     r0, w2 = 0.01, 4.0e4
@@ -103,7 +104,7 @@ def test_the_corner_spring_acts_in_the_wedge_only_and_pushes_away_from_the_corne
     acc = np.zeros((4, 2))
     corner_repulsion(cs, pos, r0, w2, acc)
     rho = np.hypot(0.003, 0.003)
-    want = w2 * (r0 - 2 * rho) * np.array([-1.0, 1.0]) / np.sqrt(2.0)
+    want = w2 * (r0 - 2 * rho) * (r0 / (2 * rho)) ** 2 * np.array([-1.0, 1.0]) / np.sqrt(2.0)
     assert np.allclose(acc[0], want) and np.all(acc[1:] == 0.0)
 
 

@@ -50,8 +50,21 @@ def test_the_wall_spring_acts_only_inside_its_range_and_is_conservative():
                        np.array([0.0, r0]), w2, acc)
         assert acc[0, 0] == 0.0
         assert (acc[0, 1] > 0) == pushed
-        if pushed:  # -d/dy of the potential w2 (r0 - r)^2 / 2 at r = 2d
-            assert np.isclose(acc[0, 1], w2 * (r0 - 2 * d))
+        if pushed:  # w2 (r0 - r) (r0 / r)^2 at r = 2d
+            assert np.isclose(acc[0, 1], w2 * (r0 - 2 * d) * (r0 / (2 * d)) ** 2)
+    # it is minus the gradient of the potential U(r) = w2 r0^2 (r0/r - 1 + ln(r/r0)) per unit
+    # mass (central differences at a few r), which is unbounded as r -> 0
+    def potential(r):
+        return w2 * r0**2 * (r0 / r - 1.0 + np.log(r / r0))
+
+    for r in (0.017, 0.009, 0.002):
+        acc = np.zeros((1, 2))
+        wall_repulsion(Pairs(1, np.array([0, 1]), np.array([1]), 0.04), np.array([0]),
+                       np.array([[0.0, r], [0.0, 0.0]]), np.array([0.0, r0]), w2, acc)
+        e = 1e-7 * r
+        assert np.isclose(acc[0, 1], -(potential(r + e) - potential(r - e)) / (2 * e),
+                          rtol=1e-6)
+    assert potential(1e-6) > 1e3 * potential(r0 / 2)
     # a fluid neighbour (not a wall row) never pushes
     acc = np.zeros((1, 2))
     wall_repulsion(Pairs(1, np.array([0, 1]), np.array([1]), 0.04), np.array([0]),
