@@ -3,6 +3,7 @@ resolutions, with what a run must show.
 
     python study/stress.py [--level 1|2|3|both] [--only SCENE ...] [--jobs 2]
                            [--schemes NAME ...] [--option KEY=VALUE ...] [--keep DIR]
+    python study/stress.py --table     (rewrite the table and figure from stored rows)
 
 Scenes (t_end in the scene's own time unit): the dam break to t sqrt(g/a) = 10, also
 with a block 0.4a high in its way (dam_obstacle) and up a 20-degree slope (dam_slope); an
@@ -27,7 +28,8 @@ lost (n at start - n at end); wall crossings (a crossing stops the run: 0 or 1);
 (docs/method.md §5.2); wall time; the commit. ``--option`` runs a variant of the
 schemes' defaults (scheme options, e.g. ``m_eig_min=1``), reported as its own rows. Results:
 study/results/stress.md and .json (rows of earlier runs are kept; a rerun replaces its
-own).
+own): stress.md opens with the suite at a glance (each scene's default runs, per scheme
+and level: end, or the fraction of t_end reached), drawn as study/results/stress_suite.png.
 """
 
 from __future__ import annotations
@@ -194,20 +196,124 @@ def table(rows) -> list[str]:
     return out
 
 
+SCENES = ["dam_break", "dam_obstacle", "dam_slope", "drop", "vortex_re100", "vortex_re1000",
+          "tank", "wave", "wave_eps0.2", "wave_eps0.3", "wave_eps0.4", "wave_eps0.5",
+          "sloshing"]
+COLUMNS = [(k, lv) for k in SCHEMES for lv in (1, 2)]
+
+
+def _cell(r) -> str:
+    """A summary cell: 'end' or 'stop' and the fraction of t_end reached, then what the run
+    lost or crossed, a vortex's decay-rate error, a rise of Em above Em(0) / its scale."""
+    if r is None:
+        return "not run"
+    text = "end" if r["ended"] else f"stop {r['t'] / r['t_end']:.2f}"
+    bad = [f"{r[k]} {k}" for k in ("lost", "crossings") if r[k]]
+    if r["scene"].startswith("vortex"):  # the decay rate's error, asked within 1 %
+        bad.append(f"decay {100 * r['energy']:+.1f} %")
+    elif r["energy_what"].startswith("max (Em-Em0)") and r["energy"] > 0.0:  # must not rise
+        bad.append(f"Em +{r['energy']:.4f}")
+    return text + (f" ({', '.join(bad)})" if bad else "")
+
+
+def summary(rows) -> list[str]:
+    """The suite at a glance: each scene's default run per scheme and level (markdown)."""
+    pick = {(r["scene"], r["scheme"], r["level"]): r for r in rows
+            if r.get("variant", "defaults") == "defaults"}
+    head = " | ".join(f"{k} L{lv}" for k, lv in COLUMNS)
+    out = [f"| scene | {head} |", "|---|" + "---|" * len(COLUMNS)]
+    for scene in SCENES + (["dam_break (a/100)"] if any(r["level"] == 3 for r in rows) else []):
+        if scene.endswith("(a/100)"):
+            cells = [_cell(pick.get(("dam_break", k, 3))) if lv == 2 else ""
+                     for k, lv in COLUMNS]
+        else:
+            cells = [_cell(pick.get((scene, k, lv))) for k, lv in COLUMNS]
+        out.append(f"| {scene} | " + " | ".join(cells) + " |")
+    return out
+
+
+def _short_of(r) -> bool:
+    """A run that ended but missed the suite's measure: Em above Em(0) in a dissipative
+    flow, or a vortex's decay rate more than 1 % off at 100 x 100 particles (level 2)."""
+    if r["scene"].startswith("vortex"):
+        return r["level"] >= 2 and abs(r["energy"]) > 0.01
+    return r["energy_what"].startswith("max (Em-Em0)") and r["energy"] > 0.0
+
+
+def figure(rows) -> None:
+    """study/results/stress_suite.png: the summary as a coloured grid (green: reached the
+    end with 0 lost and 0 crossings; amber: ended but missed its measure, _short_of; red:
+    stopped, lost or crossed; grey: not run)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    pick = {(r["scene"], r["scheme"], r["level"]): r for r in rows
+            if r.get("variant", "defaults") == "defaults"}
+    cols = COLUMNS + [(k, 3) for k in SCHEMES]
+    fig, ax = plt.subplots(figsize=(8.6, 0.34 * len(SCENES) + 1.1))
+    for y, scene in enumerate(SCENES):
+        for x, (k, lv) in enumerate(cols):
+            r = pick.get((scene, k, lv))
+            if lv == 3 and scene != "dam_break":
+                continue
+            ok = r is not None and r["ended"] and not r["lost"] and not r["crossings"]
+            color = "0.85" if r is None else ("#7fc97f" if ok else "#f0766e")
+            if ok and _short_of(r):
+                color = "#fdc086"
+            ax.add_patch(plt.Rectangle((x, y), 0.96, 0.9, color=color))
+            ax.text(x + 0.48, y + 0.45, _cell(r).replace("not run", "-"), ha="center",
+                    va="center", fontsize=6.5)
+    ax.set_xlim(0, len(cols))
+    ax.set_ylim(len(SCENES), 0)
+    ax.set_xticks([x + 0.48 for x in range(len(cols))])
+    ax.set_xticklabels([f"{k.replace('delta-plus-sph', 'δ⁺-SPH').replace('ulph-esdt', 'ULPH-ESDT')}"
+                        f"\nlevel {lv}" for k, lv in cols], fontsize=7)
+    ax.set_yticks([y + 0.45 for y in range(len(SCENES))])
+    ax.set_yticklabels(SCENES, fontsize=7)
+    ax.tick_params(length=0)
+    for side in ax.spines.values():
+        side.set_visible(False)
+    ax.set_title("Stress suite at the defaults (python study/stress.py): end or stop "
+                 "(fraction of t_end reached); amber: ended, but Em rose or the vortex's "
+                 "decay is > 1 % off", fontsize=8)
+    fig.savefig(OUT.parent / "stress_suite.png", dpi=120, bbox_inches="tight")
+    plt.close(fig)
+
+
+def write(rows) -> None:
+    """stress.json (all rows), stress.md (summary and the full table) and the figure."""
+    rows.sort(key=lambda r: (r["level"], r["scene"], r["scheme"], r.get("variant", "")))
+    OUT.parent.mkdir(parents=True, exist_ok=True)
+    OUT.with_suffix(".json").write_text(json.dumps(rows, indent=1))
+    lines = ["# Stress suite (`python study/stress.py`)", "",
+             "One rank per run, default settings (delta-plus-SPH h = 2dx, ULPH-ESDT h = "
+             "1.35dx) unless the scheme column names a variant. Stop messages in "
+             "stress.json. Level 1 is the coarse resolution, level 2 twice as fine, "
+             "level 3 (the dam break only) four times.", "", "## At the defaults", "",
+             *summary(rows), "", "## Every run", "", *table(rows)]
+    OUT.with_suffix(".md").write_text("\n".join(lines) + "\n")
+    figure(rows)
+    sys.stdout.write("\n".join(lines) + "\n")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--level", choices=["1", "2", "3", "both"], default="1")
-    ap.add_argument("--only", nargs="*", default=["dam_break", "dam_obstacle", "dam_slope",
-                                                  "drop", "vortex_re100",
-                                                  "vortex_re1000", "tank", "wave",
-                                                  "wave_eps0.2", "wave_eps0.3",
-                                                  "wave_eps0.4", "wave_eps0.5", "sloshing"])
+    ap.add_argument("--only", nargs="*", default=SCENES)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--schemes", nargs="*", default=list(SCHEMES), choices=list(SCHEMES))
     ap.add_argument("--option", nargs="*", default=[], help="scheme options KEY=VALUE")
     ap.add_argument("--keep", default=None, metavar="DIR",
                     help="write each run's outputs and checkpoints into DIR/SCENE_SCHEME_LEVEL")
+    ap.add_argument("--table", action="store_true",
+                    help="run nothing: rewrite stress.md and the figure from stress.json")
     a = ap.parse_args()
+    path = OUT.with_suffix(".json")
+    if a.table:
+        write(json.loads(path.read_text()))
+        return
     levels = [1, 2] if a.level == "both" else [int(a.level)]
     if 3 in levels and set(a.only) != {"dam_break"}:
         ap.error("level 3 exists for the dam break only: --level 3 --only dam_break")
@@ -215,20 +321,9 @@ def main():
             for k in a.schemes]
     with ProcessPoolExecutor(a.jobs) as ex:
         new = list(ex.map(one, jobs))
-    path = OUT.with_suffix(".json")
     old = json.loads(path.read_text()) if path.exists() else []
     keys = {_key(r) for r in new}
-    rows = [r for r in old if _key(r) not in keys] + new
-    rows.sort(key=lambda r: (r["level"], r["scene"], r["scheme"], r.get("variant", "")))
-    OUT.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(rows, indent=1))
-    lines = ["# Stress suite (`python study/stress.py`)", "",
-             "One rank per run, default settings (delta-plus-SPH h = 2dx, ULPH-ESDT h = "
-             "1.35dx) unless the scheme column names a variant. Stop messages in "
-             "stress.json.", "", *table(rows)]
-    OUT.with_suffix(".md").write_text("\n".join(lines) + "\n")
-    sys.stdout.write("\n".join(lines) + "\n")
-
+    write([r for r in old if _key(r) not in keys] + new)
 
 if __name__ == "__main__":
     main()

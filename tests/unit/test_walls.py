@@ -136,3 +136,40 @@ def test_shifting_toward_a_wall_is_limited_to_a_fraction_of_the_gap_per_step():
     same = du.copy()
     assert limit_shift_toward_walls(pos, same, walls, dt, 0.0) == 0
     assert np.array_equal(same, du)
+
+
+def test_the_wall_spring_turns_back_a_particle_at_any_speed_and_gives_its_speed_back():
+    """A particle thrown at a slip wall with its image (the mirror ghost, row 1) at
+    v = 0.1 to 0.5 c0 (a splash is below 0.3 c0), from the edge of the spring's range,
+    integrated with RK4 in steps that resolve the contact (dt / 200: the spring's
+    potential, not the time step, is tested here): it never reaches the wall and leaves
+    with its speed (the spring's energy is conserved, within 0.1 %). The linear spring's
+    potential is bounded (w2 r0^2 / 2): from there it stops at most
+    w2^(1/2) r0 / 2^(1/2) = 0.16 c0, and faster particles go through."""
+    from pulph.integrator import RK4
+    from pulph.physics.groups import Pairs
+    from pulph.physics.timestep import time_step
+    from pulph.physics.wallforce import spring_omega2, spring_range, wall_repulsion
+
+    dx, c0 = 0.01, 44.0
+    h = 2.0 * dx
+    r0, w2 = spring_range(gap0=dx), spring_omega2(h=h, c0=c0)
+    dt = time_step(cfl=1.5, h=h, c0=c0, nu=0.0, g_norm=0.0) / 200
+    pairs = Pairs(1, np.array([0, 1]), np.array([1]), h)
+
+    def rates(stage, y):
+        pos = np.array([y[0][0], [y[0][0, 0], -y[0][0, 1]]])  # the image across y = 0
+        acc = np.zeros((1, 2))
+        wall_repulsion(pairs, np.array([0]), pos, np.array([0.0, r0]), w2, acc)
+        return y[1], acc
+
+    for v in (0.1 * c0, 0.3 * c0, 0.5 * c0):
+        y = (np.array([[0.0, 0.5 * r0]]), np.array([[0.0, -v]]))
+        d_min = 1.0
+        for _ in range(20000):  # a contact lasts a few hundred of these steps
+            y = RK4().step(y, rates, dt)
+            d_min = min(d_min, y[0][0, 1])
+            if y[0][0, 1] > 0.5 * r0 or d_min < 0.0:
+                break
+        assert d_min > 0.0, v
+        assert abs(y[1][0, 1] / v - 1.0) < 1e-3, (v, y[1][0, 1])
