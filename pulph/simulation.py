@@ -12,6 +12,7 @@ from __future__ import annotations
 import contextlib
 import json
 import logging
+import math
 import signal
 import time
 from dataclasses import asdict
@@ -32,8 +33,9 @@ from pulph.parallel.collectives import gather_by_id, max_over_ranks, sum_over_ra
 from pulph.parallel.comm import first_error
 from pulph.parallel.exchange import Slabs
 from pulph.parallel.slabs import balanced_bounds, imbalance
-from pulph.physics.timestep import substeps
+from pulph.physics.timestep import MAX_SUBSTEPS, substeps
 from pulph.physics.wallforce import (
+    contact_rates,
     corner_repulsion,
     pair_repulsion,
     spring_omega2,
@@ -111,6 +113,9 @@ class Simulation:
         # the largest |a| at any stage of this step (local), and of the last step (global)
         self.a_stages, self.a_prev = 0.0, 0.0
         self.split_steps, self.max_split = 0, 1
+        # the contact criterion (docs/method.md §5.2), and this step's largest local rate
+        self.wall_cfl = float(getattr(choice.options, "wall_cfl", 0.0))
+        self.contact_rate = 0.0
         self.evolve_mass = self.scheme.evolves_mass
         self.integrator = RK4()
         self.t, self.step_count, self.wall = 0.0, 0, 0.0
@@ -192,10 +197,15 @@ class Simulation:
             self._classify()
         dpos, dvel, drho, dmass = self.scheme.rates(self.nb, vel)
         if self.nb.has_walls:  # the wall spring, docs/method.md §6
-            rows = self._near_walls(pos)
+            rows = self._near_walls(pos, reach=self.dt * self._contact_reach(stage))
             if len(rows):
                 wall_repulsion(self.nb.pairs, rows, self.nb.loc.pos, self.nb.loc.spring_r0,
                                self.spring_omega2, dvel)
+                if stage == 0 and self.wall_cfl > 0.0:
+                    rates = np.zeros(len(rows))
+                    contact_rates(self.nb.pairs, rows, self.nb.loc.pos, self.nb.loc.vel,
+                                  self.nb.loc.spring_r0, self.spring_omega2, self.dt, rates)
+                    self.contact_rate = max(self.contact_rate, float(rates.max()))
             if self.corners:  # the corners of solids, where no image of its own is
                 corner_repulsion(self.corners, pos, self.solid_r0, self.spring_omega2, dvel)
         if self.contact > 0.0:  # the contact spring between fluid rows, docs/method.md §6
@@ -212,14 +222,24 @@ class Simulation:
                                 float(np.sqrt(np.einsum("ij,ij->i", dvel, dvel).max())))
         return dpos, dvel, drho, dmass
 
-    def _near_walls(self, pos):
-        """Owned rows closer to a wall plane than its spring's range: only they can be
-        within r0 of a ghost (a ghost of any row is at least as far from i as the wall)."""
+    def _contact_reach(self, stage) -> float:
+        """The speed [m/s] at which the contact criterion looks beyond the spring's range
+        at the first stage (twice the fastest particle's: a row closing on its image at
+        that speed is within reach in a step); 0 when the criterion is off or at a later
+        stage."""
+        if stage != 0 or self.wall_cfl <= 0.0 or not len(self.vel):
+            return 0.0
+        return 2.0 * float(np.sqrt(np.einsum("ij,ij->i", self.vel, self.vel).max()))
+
+    def _near_walls(self, pos, reach=0.0):
+        """Owned rows closer to a wall plane than its spring's range (plus ``reach`` [m]):
+        only they can be within r0 of a ghost (a ghost of any row is at least as far from
+        i as the wall). The spring itself acts only within r0 (wall_repulsion)."""
         near = np.zeros(len(pos), dtype=bool)
         for (axis, w, _), r0 in zip(self.walls, self.spring_r0, strict=True):
-            near |= np.abs(pos[:, axis] - w) < r0
+            near |= np.abs(pos[:, axis] - w) < r0 + reach
         if self.nb.mirrors:  # the walls of solids (segments, their ends included)
-            near |= distance_to_walls(self.nb.mirrors, pos) < self.solid_r0
+            near |= distance_to_walls(self.nb.mirrors, pos) < self.solid_r0 + reach
         return np.flatnonzero(near)
 
     def _umax(self):
@@ -271,10 +291,16 @@ class Simulation:
     def _substeps(self):
         """Collective: the substeps m of this step, called right after its first stage,
         when ``a_stages`` holds that stage's largest |a| [m/s^2] on this rank."""
-        self.a_max = float(max_over_ranks(self.comm, [self.a_stages])[0])
+        if self.wall_cfl > 0.0:  # the contact criterion's rate in the same reduction
+            a_max, rate = max_over_ranks(self.comm, [self.a_stages, self.contact_rate])
+            self.a_max, self.contact_rate = float(a_max), 0.0
+        else:
+            self.a_max, rate = float(max_over_ranks(self.comm, [self.a_stages])[0]), 0.0
         # and the previous step's stages: a stiff pair that oscillates from step to step
         # passes its rest point, where |a| is small, at every step's start
         m = substeps(self.dt, self.h, max(self.a_max, self.a_prev), self.force_cfl)
+        if rate > 0.0:  # at most wall_cfl / rate per substep
+            m = max(m, min(MAX_SUBSTEPS, int(math.ceil(self.dt * rate / self.wall_cfl))))
         if m > 1:
             self.split_steps += 1
             self.max_split = max(self.max_split, m)

@@ -82,6 +82,42 @@ def wall_repulsion(pairs, rows, pos, spring_r0, omega2, acc):
 
 
 @loop
+def contact_rates(pairs, rows, pos, vel, spring_r0, omega2, dt, out):
+    """The contact criterion's rate [1/s] of each owned row of ``rows`` int64[m] into
+    ``out`` float64[m] (docs/method.md §5.2): over its wall rows w (spring_r0 > 0) that
+    are within the spring's range r0 or will be within one step dt [s] at their closing
+    speed s = -(u_i - u_w).(r_i - r_w)/r, the largest of
+
+        s / r                       (the inverse time to close the gap), and
+        (2 k(r))^(1/2),  k = omega^2 r0^2 (2 r0 - r) / r^3     (for r < r0)
+
+    the second the spring's local frequency (k = |dF/dr| of wall_repulsion's force; the
+    factor 2 because the image moves with the particle). pos, vel float64[n, 2] [m], [m/s].
+    """
+    start, index = pairs.start, pairs.index
+    for q in prange(len(rows)):
+        i = rows[q]
+        rate = 0.0
+        for k in range(start[i], start[i + 1]):
+            j = index[k]
+            r0 = spring_r0[j]
+            if r0 == 0.0:
+                continue
+            dx = pos[i, 0] - pos[j, 0]
+            dy = pos[i, 1] - pos[j, 1]
+            r = math.sqrt(dx * dx + dy * dy)
+            if r == 0.0:
+                continue
+            s = -((vel[i, 0] - vel[j, 0]) * dx + (vel[i, 1] - vel[j, 1]) * dy) / r
+            if r < r0 + max(s, 0.0) * dt:
+                rate = max(rate, s / r)
+            if r < r0:
+                rate = max(rate, math.sqrt(2.0 * omega2 * r0 * r0 * (2.0 * r0 - r)
+                                           / (r * r * r)))
+        out[q] = rate
+
+
+@loop
 def pair_repulsion(pairs, st, wall_r0, contact, omega2, acc):
     """Add a short-range repulsion between fluid rows to ``acc`` float64[n_own, 2] [m/s^2]
     of every owned row (docs/method.md §6, the contact spring): for r_ij below
@@ -146,5 +182,7 @@ def compile_loops() -> None:
     pairs = Pairs(1, np.array([0, 1], np.int64), np.array([1], np.int64), 0.02)
     wall_repulsion(pairs, np.array([0], np.int64), pos, np.array([0.0, 0.018]), 1.0,
                    np.zeros((1, 2)))
+    contact_rates(pairs, np.array([0], np.int64), pos, 0.0 * pos, np.array([0.0, 0.018]),
+                  1.0, 1e-3, np.zeros(1))
     pair_repulsion(pairs, Particles(pos, 0.0 * pos, np.full(2, 1000.0), np.full(2, 0.4)),
                    np.array([0.0, 0.018]), 0.5, 1.0, np.zeros((1, 2)))

@@ -23,6 +23,10 @@ class Common:
     force_cfl: float = param(0.25, "-", "force criterion: a step is split into substeps "
                              "of at most force_cfl sqrt(h / |a|max) (0 = off; "
                              "docs/method.md §5.2)", lo=0.0, hi=2.0)
+    wall_cfl: float = param(0.0, "-", "contact criterion (with force_cfl > 0): substeps "
+                            "of at most wall_cfl / rate, rate the fastest closing of a "
+                            "particle on a wall image or the wall spring's frequency "
+                            "(0 = off; docs/method.md §5.2)", lo=0.0, hi=2.0)
     delta: float = param(0.1, "-", "density diffusion coefficient (0 = off)", lo=0.0, hi=1.0)
     shifting: bool = param(True, "", "particle shifting (and its consistent terms)")
     shift_r: float = param(0.2, "-", "anti-clumping amplitude R", lo=0.0, hi=10.0)

@@ -173,3 +173,87 @@ def test_the_wall_spring_turns_back_a_particle_at_any_speed_and_gives_its_speed_
                 break
         assert d_min > 0.0, v
         assert abs(y[1][0, 1] / v - 1.0) < 1e-3, (v, y[1][0, 1])
+
+
+def test_the_contact_criterion_resolves_an_impact_that_the_force_criterion_misses():
+    """The same throw, stepped as the simulation steps (a step of dt = CFL h / c0 split
+    into m equal RK4 substeps decided at its start, docs/method.md §5.2): with the
+    force criterion alone a particle entering the spring's range at 0.5 c0 goes through
+    the wall (its first step is not split: no force yet); with the contact criterion
+    (wall_cfl = 0.25) it comes back at its speed within 1 % at 0.1 to 0.5 c0."""
+    import math
+
+    from pulph.integrator import RK4
+    from pulph.physics.groups import Pairs
+    from pulph.physics.timestep import MAX_SUBSTEPS, substeps, time_step
+    from pulph.physics.wallforce import (
+        contact_rates,
+        spring_omega2,
+        spring_range,
+        wall_repulsion,
+    )
+
+    dx, c0 = 0.01, 44.0
+    h = 2.0 * dx
+    r0, w2 = spring_range(gap0=dx), spring_omega2(h=h, c0=c0)
+    dt = time_step(cfl=1.5, h=h, c0=c0, nu=0.0, g_norm=0.0)
+    pairs, wall = Pairs(1, np.array([0, 1]), np.array([1]), h), np.array([0.0, r0])
+
+    def mirrored(y):  # the particle and its image across y = 0
+        return (np.array([y[0][0], [y[0][0, 0], -y[0][0, 1]]]),
+                np.array([y[1][0], [y[1][0, 0], -y[1][0, 1]]]))
+
+    def rates(stage, y):
+        acc = np.zeros((1, 2))
+        wall_repulsion(pairs, np.array([0]), mirrored(y)[0], wall, w2, acc)
+        rates.a_max = max(rates.a_max, abs(acc[0, 1]))
+        return y[1], acc
+
+    def throw(v, wall_cfl):
+        """(speed out / speed in, closest distance to the wall [m])."""
+        y = (np.array([[0.0, 0.5 * r0 + 0.9 * v * dt]]), np.array([[0.0, -v]]))
+        a_prev, d_min = 0.0, 1.0
+        for _ in range(4000):
+            rates.a_max = 0.0
+            rates(0, y)
+            m = substeps(dt, h, max(rates.a_max, a_prev), 0.25)
+            if wall_cfl > 0.0:
+                rate = np.zeros(1)
+                contact_rates(pairs, np.array([0]), *mirrored(y), wall, w2, dt, rate)
+                if rate[0] > 0.0:
+                    m = max(m, min(MAX_SUBSTEPS, math.ceil(dt * rate[0] / wall_cfl)))
+            rates.a_max = 0.0
+            for _ in range(m):
+                y = RK4().step(y, rates, dt / m)
+                d_min = min(d_min, y[0][0, 1])
+            a_prev = rates.a_max
+            if y[0][0, 1] > 0.5 * r0 + v * dt or d_min < 0.0:
+                break
+        return y[1][0, 1] / v, d_min
+
+    assert throw(0.5 * c0, wall_cfl=0.0)[1] < 0.0
+    for v in (0.1 * c0, 0.3 * c0, 0.5 * c0):
+        back, d_min = throw(v, wall_cfl=0.25)
+        assert d_min > 0.0 and abs(back - 1.0) < 0.01, (v, back, d_min)
+
+
+def test_the_contact_criterion_splits_the_steps_of_an_impact_in_a_run():
+    """Wiring: the dam break at a/12.5 through its impact on the far wall (t = 0.6 s)
+    with ``wall_cfl=0.25`` splits more steps than without, into more substeps, and
+    reaches the end with the same particles in the box."""
+    import pytest
+    from mpi4py import MPI
+
+    from pulph.case import build_case
+    from pulph.simulation import Simulation
+
+    runs = {}
+    for opts in ([], ["wall_cfl=0.25"]):
+        case = build_case("dam_break", ["dx=0.04", "t_end=0.6", "snapshots=0",
+                                        "scheme=delta-plus-sph"], opts)
+        sim = Simulation(case, MPI.COMM_SELF, None)
+        sim.run(finish=False)
+        runs[bool(opts)] = sim
+    off, on = runs[False], runs[True]
+    assert on.t == pytest.approx(off.t, rel=1e-12) and len(on.ids) == len(off.ids)
+    assert on.split_steps > off.split_steps and on.max_split >= off.max_split
