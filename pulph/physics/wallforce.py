@@ -73,8 +73,8 @@ def wall_repulsion(pairs, rows, pos, spring_r0, omega2, acc):
             r = math.sqrt(dx * dx + dy * dy)
             if r >= r0 or r == 0.0:
                 continue
-            q = r0 / r
-            f = omega2 * (r0 - r) * q * q / r
+            stiff = r0 / r  # (a new name: q is the loop's row index)
+            f = omega2 * (r0 - r) * stiff * stiff / r
             ax += f * dx
             ay += f * dy
         acc[i, 0] += ax
