@@ -12,7 +12,6 @@ from __future__ import annotations
 import contextlib
 import json
 import logging
-import math
 import signal
 import time
 from dataclasses import asdict
@@ -33,7 +32,7 @@ from pulph.parallel.collectives import gather_by_id, max_over_ranks, sum_over_ra
 from pulph.parallel.comm import first_error
 from pulph.parallel.exchange import Slabs
 from pulph.parallel.slabs import balanced_bounds, imbalance
-from pulph.physics.timestep import MAX_SUBSTEPS, substeps
+from pulph.physics.timestep import contact_substeps, substeps
 from pulph.physics.wallforce import (
     contact_rates,
     corner_repulsion,
@@ -113,9 +112,11 @@ class Simulation:
         # the largest |a| at any stage of this step (local), and of the last step (global)
         self.a_stages, self.a_prev = 0.0, 0.0
         self.split_steps, self.max_split = 0, 1
-        # the contact criterion (docs/method.md §5.2), and this step's largest local rate
+        # the contact criterion (docs/method.md §5.2): this step's first-stage largest
+        # local rate, and the global speed the step started with (umax)
         self.wall_cfl = float(getattr(choice.options, "wall_cfl", 0.0))
-        self.contact_rate = 0.0
+        self.contact_rate, self.umax = 0.0, 0.0
+        self._deciding = False  # True while the first stage that decides the split runs
         self.evolve_mass = self.scheme.evolves_mass
         self.integrator = RK4()
         self.t, self.step_count, self.wall = 0.0, 0, 0.0
@@ -197,11 +198,13 @@ class Simulation:
             self._classify()
         dpos, dvel, drho, dmass = self.scheme.rates(self.nb, vel)
         if self.nb.has_walls:  # the wall spring, docs/method.md §6
-            rows = self._near_walls(pos, reach=self.dt * self._contact_reach(stage))
+            contact = self._deciding and self.wall_cfl > 0.0
+            # the criterion also looks at rows that can close on an image within the step
+            rows = self._near_walls(pos, reach=2.0 * self.umax * self.dt if contact else 0.0)
             if len(rows):
                 wall_repulsion(self.nb.pairs, rows, self.nb.loc.pos, self.nb.loc.spring_r0,
                                self.spring_omega2, dvel)
-                if stage == 0 and self.wall_cfl > 0.0:
+                if contact:
                     rates = np.zeros(len(rows))
                     contact_rates(self.nb.pairs, rows, self.nb.loc.pos, self.nb.loc.vel,
                                   self.nb.loc.spring_r0, self.spring_omega2, self.dt, rates)
@@ -221,15 +224,6 @@ class Simulation:
             self.a_stages = max(self.a_stages,
                                 float(np.sqrt(np.einsum("ij,ij->i", dvel, dvel).max())))
         return dpos, dvel, drho, dmass
-
-    def _contact_reach(self, stage) -> float:
-        """The speed [m/s] at which the contact criterion looks beyond the spring's range
-        at the first stage (twice the fastest particle's: a row closing on its image at
-        that speed is within reach in a step); 0 when the criterion is off or at a later
-        stage."""
-        if stage != 0 or self.wall_cfl <= 0.0 or not len(self.vel):
-            return 0.0
-        return 2.0 * float(np.sqrt(np.einsum("ij,ij->i", self.vel, self.vel).max()))
 
     def _near_walls(self, pos, reach=0.0):
         """Owned rows closer to a wall plane than its spring's range (plus ``reach`` [m]):
@@ -275,7 +269,9 @@ class Simulation:
             self.scheme.begin_step(umax)
             y0 = (self.pos.copy(), self.vel.copy(), self.rho.copy(), self.mass.copy())
             if sub == 0 and self.force_cfl > 0.0:  # the first stage decides the split
-                k1 = self._rates(0, y0)  # also leaves its local max |a| in a_stages
+                self.umax, self.contact_rate, self._deciding = umax, 0.0, True
+                k1 = self._rates(0, y0)
+                self._deciding = False  # also leaves its local max |a| in a_stages
                 m = self._substeps()
                 dt = self.dt / m
             self.dt_sub = dt
@@ -293,14 +289,13 @@ class Simulation:
         when ``a_stages`` holds that stage's largest |a| [m/s^2] on this rank."""
         if self.wall_cfl > 0.0:  # the contact criterion's rate in the same reduction
             a_max, rate = max_over_ranks(self.comm, [self.a_stages, self.contact_rate])
-            self.a_max, self.contact_rate = float(a_max), 0.0
+            self.a_max = float(a_max)
         else:
             self.a_max, rate = float(max_over_ranks(self.comm, [self.a_stages])[0]), 0.0
         # and the previous step's stages: a stiff pair that oscillates from step to step
         # passes its rest point, where |a| is small, at every step's start
         m = substeps(self.dt, self.h, max(self.a_max, self.a_prev), self.force_cfl)
-        if rate > 0.0:  # at most wall_cfl / rate per substep
-            m = max(m, min(MAX_SUBSTEPS, int(math.ceil(self.dt * rate / self.wall_cfl))))
+        m = max(m, contact_substeps(self.dt, float(rate), self.wall_cfl))
         if m > 1:
             self.split_steps += 1
             self.max_split = max(self.max_split, m)

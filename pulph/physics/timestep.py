@@ -6,6 +6,9 @@ and the force criterion, which splits a step into m equal substeps where the lar
 acceleration |a|max of the particles asks for less:
 
     m = ceil(dt / (C_f sqrt(h / |a|max)))
+
+and the contact criterion, m >= ceil(dt R / C_w) for the fastest contact rate R [1/s]
+(physics/wallforce.contact_rates).
 """
 
 from __future__ import annotations
@@ -37,3 +40,12 @@ def substeps(dt: float, h: float, a_max: float, coef: float) -> int:
     if dt_f >= dt:
         return 1
     return min(MAX_SUBSTEPS, int(math.ceil(dt / dt_f)))
+
+
+def contact_substeps(dt: float, rate: float, coef: float) -> int:
+    """Substeps m >= 1 of a step dt [s] so that each is at most ``coef`` / ``rate``
+    (the contact criterion's C_w and largest rate R [1/s]; coef = 0 is off); at most
+    MAX_SUBSTEPS."""
+    if coef <= 0.0 or not rate > 0.0:
+        return 1
+    return min(MAX_SUBSTEPS, int(math.ceil(dt * rate / coef)))
