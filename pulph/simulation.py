@@ -359,6 +359,8 @@ class Simulation:
         left = max(self.n_steps - self.step_count, 0) if n_steps is None else n_steps
         self.outputs.start(self)
         last_report = time.monotonic()
+        last_step = self.step_count + left  # the progress line's target (a resumed run
+        first, wall0 = self.step_count, self.wall  # starts at its checkpoint's step)
         try:
             for _ in range(left):
                 t0 = time.perf_counter()
@@ -373,8 +375,8 @@ class Simulation:
                                   f"t={self.t:.6g} s (step {self.step_count})")
                 if time.monotonic() - last_report > progress_every:
                     last_report = time.monotonic()
-                    log.info("step %d/%d  t=%.4g s  %.3g s/step", self.step_count, left,
-                             self.t, self.wall / self.step_count)
+                    log.info("step %d/%d  t=%.4g s  %.3g s/step", self.step_count,
+                             last_step, self.t, (self.wall - wall0) / (self.step_count - first))
         except BaseException:  # keep what was sampled (finish() writes it on success)
             with contextlib.suppress(OutputError):
                 self.outputs.diag.flush()

@@ -27,9 +27,10 @@ lost (n at start - n at end); wall crossings (a crossing stops the run: 0 or 1);
 |rho/rho0 - 1| over the run (sampled every 20 steps); the steps the force criterion split
 (docs/method.md §5.2); wall time; the commit. ``--option`` runs a variant of the
 schemes' defaults (scheme options, e.g. ``m_eig_min=1``), reported as its own rows. Results:
-study/results/stress.md and .json (rows of earlier runs are kept; a rerun replaces its
-own): stress.md opens with the suite at a glance (each scene's default runs, per scheme
-and level: end, or the fraction of t_end reached), drawn as study/results/stress_suite.png.
+study/results/stress.md and .json, written as each run ends (rows of earlier runs are
+kept; a rerun replaces its own): stress.md opens with the suite at a glance (each
+scene's default runs, per scheme and level: end, or the fraction of t_end reached),
+drawn as study/results/stress_suite.png.
 """
 
 from __future__ import annotations
@@ -39,12 +40,12 @@ import json
 import math
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
-from study.store import code_commit  # noqa: E402
+from study.store import code_commit, merged  # noqa: E402
 
 OUT = ROOT / "study" / "results" / "stress"
 G = 9.81
@@ -319,11 +320,12 @@ def main():
         ap.error("level 3 exists for the dam break only: --level 3 --only dam_break")
     jobs = [(s, k, lv, tuple(a.option), a.keep) for lv in levels for s in a.only
             for k in a.schemes]
+    # each row is stored as its run ends (read again before each write, so that two
+    # invocations at once keep each other's rows): a long suite that is stopped keeps the
+    # runs it finished
     with ProcessPoolExecutor(a.jobs) as ex:
-        new = list(ex.map(one, jobs))
-    old = json.loads(path.read_text()) if path.exists() else []
-    keys = {_key(r) for r in new}
-    write([r for r in old if _key(r) not in keys] + new)
+        for fut in as_completed([ex.submit(one, j) for j in jobs]):
+            write(merged(OUT, [fut.result()], _key))
 
 if __name__ == "__main__":
     main()

@@ -182,6 +182,53 @@ def moments_loop(terms: MomentTerms):
     return moments
 
 
+@loop
+def smooth_blend(pairs, st, m_iso, floor, mats):
+    """The blend toward the neighbourhood's matrix (``m_iso_ref = smooth``, docs/method.md
+    §2.3): A_i = (1 - theta) A_i + theta Mbar_i^-1, with
+
+        Mbar_i = (W(0) V_i M_i + sum_j W_ij V_j M_j) / (W(0) V_i + sum_j W_ij V_j),
+
+    the Shepard average of the neighbours' M (after the bounds; M_j = the inverse of their
+    minv_full). On an affinely strained lattice M is the same on every row, so Mbar = M and
+    A = M^-1 stays exact for linear fields; only M's grid-scale scatter is blended away.
+
+    pairs : groups.Pairs; st : groups.Particles (pos, rho, mass read).
+    m_iso : theta in [0, 1]; floor : the splashed-particle floor M_FLOOR m_ref [m^2].
+    mats : Matrices; minv_full read on every row, minv (A_i before the blend, i.e. M_i^-1
+    or M'_i^-1) updated on owned rows.
+    """
+    start, index, h = pairs.start, pairs.index, pairs.h
+    pos, rho, mass = st.pos, st.rho, st.mass
+    minv, full = mats.minv, mats.minv_full
+    rad2 = 2.0 * h
+    w0 = w_c2(0.0, h)
+    for i in prange(pairs.n_own):
+        a, b, c = inverse_sym2(full[i, 0], full[i, 1], full[i, 2], floor)
+        wv = w0 * mass[i] / rho[i]
+        sw = wv
+        sxx = wv * a
+        sxy = wv * b
+        syy = wv * c
+        for k in range(start[i], start[i + 1]):
+            j = index[k]
+            dx = pos[j, 0] - pos[i, 0]
+            dy = pos[j, 1] - pos[i, 1]
+            r = math.sqrt(dx * dx + dy * dy)
+            if r >= rad2:
+                continue
+            wv = w_c2(r, h) * mass[j] / rho[j]
+            a, b, c = inverse_sym2(full[j, 0], full[j, 1], full[j, 2], floor)
+            sw += wv
+            sxx += wv * a
+            sxy += wv * b
+            syy += wv * c
+        a, b, c = inverse_sym2(sxx / sw, sxy / sw, syy / sw, floor)
+        minv[i, 0] = (1.0 - m_iso) * minv[i, 0] + m_iso * a
+        minv[i, 1] = (1.0 - m_iso) * minv[i, 1] + m_iso * b
+        minv[i, 2] = (1.0 - m_iso) * minv[i, 2] + m_iso * c
+
+
 @kernel
 def pair_matrix(minv, i, j, esdt):
     """ESDT pair matrix (M_i^-1 + M_j^-1)/2 as (xx, xy, yy), or M_i^-1 when esdt == 0."""

@@ -20,6 +20,7 @@ from pulph.state import Field
 VISCOUS_FORMS = ("mc", "laplacian")
 SHIFT_FLUXES = ("sum", "diff")
 VICINITY_SHIFTS = ("chi", "none")
+M_ISO_REFS = ("iso", "smooth")
 
 
 @dataclass(frozen=True)
@@ -34,6 +35,10 @@ class UlphOptions(Common):
                          "the ULPH Laplacian", choices=VISCOUS_FORMS)
     m_iso: float = param(0.5, "-", "operator matrix (1 - m_iso) M^-1 + m_iso (2/tr M) I; "
                          "0 = Eq. 4 as printed", lo=0.0, hi=1.0)
+    m_iso_ref: str = param("iso", "", "what the blend m_iso moves A toward: the scalar "
+                           "(2/tr M) I (iso) or the inverse of the neighbours' mean M "
+                           "(smooth: exact on an affinely strained lattice)",
+                           choices=M_ISO_REFS)
     m_iso_grad: bool = param(True, "", "the pressure gradient takes the blended matrix A "
                              "(on) or the full M^-1 (off: exact for linear fields; the blend "
                              "then acts in the divergences only)")
@@ -84,7 +89,9 @@ class UlphEsdt(Scheme):
         o, s = options, scene
         self.evolves_mass = o.mass_flux and o.shifting
         self.chi_tab = ulph.chi_table(s.h, s.dx, o.shift_r, o.shift_n)
-        self.moments_loop = ulph.moments_loop(ulph.MomentTerms(o.m_prime, o.m_iso > 0))
+        self.smooth_ref = o.m_iso > 0 and o.m_iso_ref != "iso"
+        self.moments_loop = ulph.moments_loop(
+            ulph.MomentTerms(o.m_prime, o.m_iso > 0 and not self.smooth_ref))
         self.pterms = ulph.PrepareTerms(esdt=self.esdt, gradrho=o.delta > 0,
                                         gradu=o.delta_u > 0, shifting=o.shifting,
                                         vicinity_chi=o.vicinity_shift == "chi")
@@ -130,11 +137,15 @@ class UlphEsdt(Scheme):
             plan.append(Loop("esdt_rows", "rows of the ESDT branch of Eq. 6",
                              self._esdt_rows))
         what = "M^-1" + (", M' near the surface" if o.m_prime else "")
-        what += f", isotropic blend {o.m_iso:g}" if o.m_iso > 0 else ""
-        plan += [Loop("moments", what, self._moments),
-                 Exchange((("minv", "matrix"),), "the pressure gradient and the pair "
-                          "matrix read the neighbours' A")]
-        if self.rterms.grad_full:
+        what += f", isotropic blend {o.m_iso:g}" if o.m_iso > 0 and not self.smooth_ref else ""
+        plan.append(Loop("moments", what, self._moments))
+        if self.smooth_ref:
+            plan += [Exchange((("minv_full", "matrix"),), "the blend reads the neighbours' M"),
+                     Loop("smooth_blend", f"blend {o.m_iso:g} toward the neighbours' mean M",
+                          self._smooth_blend)]
+        plan.append(Exchange((("minv", "matrix"),), "the pressure gradient and the pair "
+                             "matrix read the neighbours' A"))
+        if self.rterms.grad_full and not self.smooth_ref:
             plan.append(Exchange((("minv_full", "matrix"),), "the pressure gradient reads "
                                  "the neighbours' full M^-1"))
         return plan
@@ -186,6 +197,12 @@ class UlphEsdt(Scheme):
         self.moments_loop(nb.pairs, loc.particles(), loc.cls, 5.0 / 18.0 * self.scene.h ** 2,
                           float(self.options.m_iso), float(self.options.m_eig_min),
                           float(self.options.m_tr_min),
+                          self._matrices(loc))
+
+    def _smooth_blend(self, nb):
+        loc = nb.loc
+        floor = ulph.M_FLOOR * 5.0 / 18.0 * self.scene.h ** 2
+        ulph.smooth_blend(nb.pairs, loc.particles(), float(self.options.m_iso), floor,
                           self._matrices(loc))
 
     def _prepare(self, nb):

@@ -241,6 +241,54 @@ def test_full_matrix_pressure_gradient_is_exact_for_a_linear_field_on_a_strained
     assert err[False] > 3e-4, err  # control: the blend is inexact here (measured 1.2e-3)
 
 
+def test_smooth_reference_blend_is_exact_on_a_strained_lattice_and_acts_on_scatter():
+    """The blend toward the neighbours' mean M (m_iso_ref = smooth, docs/method.md §2.3)
+    leaves A = M^-1 where M is uniform, so the Eq. 4 pressure gradient of a linear pressure
+    on an affinely strained lattice stays exact (round-off, where the isotropic blend is
+    off by 1.2e-3); on a lattice with random displacements it moves A by a fraction of
+    M^-1's scatter, toward the mean of its neighbours (the scatter shrinks)."""
+    from pulph.physics.groups import Pairs, Particles
+
+    h, c0, rho0, t = 1.35, 20.0, 1000.0, 0.5
+    for shaken in (False, True):
+        f = np.array([[1.04, 0.02], [0.0, 0.97]])
+        base = lattice(31)
+        if shaken:
+            base = base + 0.1 * np.random.default_rng(11).normal(size=base.shape)
+        pos = base @ f.T
+        n = len(pos)
+        rho = rho0 * (1.0 + 1e-3 * pos[:, 0] - 2e-3 * pos[:, 1])
+        mass = rho * np.linalg.det(f)
+        start, index = [0], []
+        for i in range(n):
+            index += [j for j in np.flatnonzero(np.hypot(*(pos - pos[i]).T) < 2 * h)
+                      if j != i]
+            start.append(len(index))
+        start, index = np.array(start), np.array(index)
+        cls = np.zeros(n, np.int8)
+        minv, full, mdiag = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros(n)
+        ulph_moments(n, pos, rho, mass, start, index, h, cls, minv=minv, full=full,
+                     mdiag=mdiag, m_prime=False, m_iso=0.0)
+        exact = minv.copy()
+        ulph.smooth_blend(Pairs(n, start, index, h), Particles(pos, 0 * pos, rho, mass), t,
+                          1e-3, ulph.Matrices(minv, full, mdiag))
+        # rows whose neighbours' neighbours have full supports
+        inner = np.max(np.abs(lattice(31)), axis=1) < 15 - 3 * 2 * h - 1
+        assert inner.sum() > 50
+        if not shaken:
+            np.testing.assert_allclose(minv[inner], exact[inner], rtol=1e-12)
+            want = -c0**2 * rho0 * np.array([1e-3, -2e-3])[None, :] / rho[:, None]
+            _, acc, _ = ulph_rates(n, pos, 0 * pos, rho, mass, start, index, h, minv=minv,
+                                   mdiag=mdiag, cls=cls, c0=c0, rho0=rho0)
+            err = np.abs(acc[inner] - want[inner]).max() / np.abs(want).max()
+            assert err < 1e-10, err
+        else:
+            moved = np.abs(minv[inner] - exact[inner]).max() / np.abs(exact[inner]).max()
+            assert moved > 1e-3, moved  # the scatter is there and the blend acts on it
+            spread = [np.std(a[inner], axis=0).sum() for a in (exact, minv)]
+            assert spread[1] < 0.75 * spread[0], spread
+
+
 @pytest.mark.parametrize("n_shift", [0.4, 4.0])
 def test_tabulated_chi_matches_eq_7(n_shift):
     """chi = R (W / W(dx))^n from the table agrees with the direct formula to 1e-6 of its
