@@ -9,6 +9,10 @@ from pulph.simulation import Simulation
 
 STEPS = 50
 SCHEMES = [["scheme=delta-plus-sph"], ["scheme=ulph-esdt", "h_dx=1.35"]]
+# scheme options whose loops read more of the neighbours (the blend toward the
+# neighbours' mean M reads their M across the seam and the wall)
+VARIANTS = [*[(e, []) for e in SCHEMES],
+            (["scheme=ulph-esdt", "h_dx=1.35"], ["m_iso_ref=smooth"])]
 
 
 def _state_differences(pg, sg) -> str:
@@ -21,8 +25,9 @@ def _state_differences(pg, sg) -> str:
     return out
 
 
-def _run(comm, extra):
-    case = build_case("standing_wave", ["dx=0.02", "periods=10", *extra])  # dx = H/50
+def _run(comm, extra, options=()):
+    case = build_case("standing_wave", ["dx=0.02", "periods=10", *extra],  # dx = H/50
+                      list(options))
     sim = Simulation(case, comm, None)
     sim.mass_at_start = sim.gather()["mass"]
     sim.outputs.diagnostics.steps = 10
@@ -31,13 +36,14 @@ def _run(comm, extra):
 
 
 @pytest.mark.mpi(min_size=2)
-@pytest.mark.parametrize("extra", SCHEMES, ids=lambda e: e[0])
-def test_parallel_matches_serial_by_id(extra):
+@pytest.mark.parametrize(("extra", "options"), VARIANTS,
+                         ids=lambda e: " ".join(e[:1]) if e else "defaults")
+def test_parallel_matches_serial_by_id(extra, options):
     world = MPI.COMM_WORLD
-    par, pg = _run(world, extra)
+    par, pg = _run(world, extra, options)
     verdict = ""
     if world.rank == 0:
-        ser, sg = _run(MPI.COMM_SELF, extra)
+        ser, sg = _run(MPI.COMM_SELF, extra, options)
         if not np.array_equal(pg["id"], sg["id"]):
             verdict = "particle ids differ"
         for name in ("pos", "vel", "rho", "mass"):  # masses evolve with the ULPH mass flux
