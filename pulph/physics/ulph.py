@@ -27,9 +27,11 @@ nu (2d / tr M_i) sum W (u_j - u_i) V_j (exact for quadratic fields, not conservi
 
 In the pressure gradient, the divergences, Mbar and the shifting, "M^-1" is the operator
 matrix A = (1 - m_iso) M^-1 + m_iso (2 / tr M) I (moments; m_iso = 0 is the seed as
-printed); <grad rho> and <grad u> keep the full M^-1 (exact for linear fields), and so
-does the pressure gradient with ``grad_full`` (docs/method.md §2.3: the blend there turns
-the hydrostatic gradient of a strained lattice into a spurious force).
+printed), or (1 - m_iso) M^-1 + m_iso Mbar^-1 toward the neighbours' mean M
+(smooth_blend, after moments); <grad rho> and <grad u> keep the full M^-1 (exact for
+linear fields), and so does the pressure gradient with ``grad_full`` (docs/method.md
+§2.3: the blend there turns the hydrostatic gradient of a strained lattice into a
+spurious force).
 Inverse matrices are stored as (xx, xy, yy) rows: minv float64[n, 3].
 
 The loops are made per set of terms (``MomentTerms``, ``PrepareTerms``, ``RatesTerms``)
