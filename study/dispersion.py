@@ -126,7 +126,8 @@ def write(rows):
         v = _key(r)[1]
         name = r["scheme"] + ("" if v == "defaults" else f" ({v})")
         ka = "" if _key(r)[3] == KA else f", kA={_key(r)[3]:g}"
-        out.append(f"| {name} | {r['label']}, dx={r['dx']:g}{ka}{stop} | {r['kH']:.3f} | "
+        run = r["label"] + ("" if "dx=" in r["label"] else f", dx={r['dx']:g}")
+        out.append(f"| {name} | {run}{ka}{stop} | {r['kH']:.3f} | "
                    f"{r['n']} | {r['T']:.5f} | {r['T0']:.5f} | {100 * r['err']:+.3f} % | "
                    f"{100 * r['comp']:+.3f} % | {100 * r['err_c']:+.3f} % | {r['crossings']} | "
                    f"{r['wall_s']:.0f} |")
