@@ -205,13 +205,15 @@ def smooth_blend(pairs, st, m_iso, floor, mats):
     minv, full = mats.minv, mats.minv_full
     rad2 = 2.0 * h
     w0 = w_c2(0.0, h)
+    m = np.empty_like(full)  # M of every row, inverted once rather than once per pair
+    for j in prange(full.shape[0]):
+        m[j, 0], m[j, 1], m[j, 2] = inverse_sym2(full[j, 0], full[j, 1], full[j, 2], floor)
     for i in prange(pairs.n_own):
-        a, b, c = inverse_sym2(full[i, 0], full[i, 1], full[i, 2], floor)
         wv = w0 * mass[i] / rho[i]
         sw = wv
-        sxx = wv * a
-        sxy = wv * b
-        syy = wv * c
+        sxx = wv * m[i, 0]
+        sxy = wv * m[i, 1]
+        syy = wv * m[i, 2]
         for k in range(start[i], start[i + 1]):
             j = index[k]
             dx = pos[j, 0] - pos[i, 0]
@@ -220,11 +222,10 @@ def smooth_blend(pairs, st, m_iso, floor, mats):
             if r >= rad2:
                 continue
             wv = w_c2(r, h) * mass[j] / rho[j]
-            a, b, c = inverse_sym2(full[j, 0], full[j, 1], full[j, 2], floor)
             sw += wv
-            sxx += wv * a
-            sxy += wv * b
-            syy += wv * c
+            sxx += wv * m[j, 0]
+            sxy += wv * m[j, 1]
+            syy += wv * m[j, 2]
         a, b, c = inverse_sym2(sxx / sw, sxy / sw, syy / sw, floor)
         minv[i, 0] = (1.0 - m_iso) * minv[i, 0] + m_iso * a
         minv[i, 1] = (1.0 - m_iso) * minv[i, 1] + m_iso * b
