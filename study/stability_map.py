@@ -3,6 +3,7 @@ break at a coarse resolution (issue 15).
 
     python study/stability_map.py [--scene wave|dam|both] [--schemes NAME ...]
                                   [--jobs 2] [--option KEY=VALUE ...]
+    python study/stability_map.py --table   (rewrite the table and figures from stored rows)
 
 Each cell is one run on one rank at the scheme's defaults but for h/dx and the CFL number:
 
@@ -38,6 +39,7 @@ def cell(job) -> dict:
     import numpy as np
 
     from pulph.case import build_case
+    from study.store import code_commit
     from study.stress import run_watched
 
     scene, scheme, h_dx, cfl, options = job
@@ -64,7 +66,8 @@ def cell(job) -> dict:
     return {"scene": scene, "scheme": scheme, "h_dx": h_dx, "cfl": cfl,
             "variant": ", ".join(options) or "defaults", "t": sim.t, "t_end": case.t_end,
             "ended": why == "end", "why": why, "err": float(err), "err_what": what,
-            "max_drho": w["max_drho"], "wall_s": w["wall_s"]}
+            "max_drho": w["max_drho"], "wall_s": w["wall_s"],
+            "crossings": int("crossed the" in why), "commit": code_commit()}
 
 
 def _key(r):
@@ -118,12 +121,13 @@ def write(rows):
            "One rank per run; the scheme's defaults but for h/dx and CFL. Wave: standing "
            "wave H/25, inviscid, 5T. Dam: dam break a/25, hex lattice, to t sqrt(g/a) = 10.",
            "", "| scene | scheme | h/dx | CFL | reached t / t_end | error | max abs(rho/rho0-1) "
-           "| wall [s] |", "|---|---|---|---|---|---|---|---|"]
+           "| wall [s] | commit |", "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         name = r["scheme"] + ("" if r["variant"] == "defaults" else f" ({r['variant']})")
         reach = f"{r['t']:.3g} / {r['t_end']:.3g}" + ("" if r["ended"] else " (stopped)")
         out.append(f"| {r['scene']} | {name} | {r['h_dx']:g} | {r['cfl']:g} | {reach} | "
-                   f"{r['err']:+.4f} | {r['max_drho']:.3f} | {r['wall_s']:.0f} |")
+                   f"{r['err']:+.4f} | {r['max_drho']:.3f} | {r['wall_s']:.0f} | "
+                   f"{r.get('commit', 'not recorded')} |")
     OUT.with_suffix(".md").write_text("\n".join(out) + "\n")
     OUT.with_suffix(".json").write_text(json.dumps(rows, indent=1) + "\n")
     for scene in ("wave", "dam"):
@@ -138,7 +142,12 @@ def main():
     ap.add_argument("--schemes", nargs="*", default=list(SCHEMES), choices=list(SCHEMES))
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--option", nargs="*", default=[], help="scheme options KEY=VALUE")
+    ap.add_argument("--table", action="store_true",
+                    help="run nothing: rewrite the table and the figures from the stored rows")
     a = ap.parse_args()
+    if a.table:
+        write(json.loads(OUT.with_suffix(".json").read_text()))
+        return
     scenes = ("wave", "dam") if a.scene == "both" else (a.scene,)
     jobs = [(sc, s, h, c, tuple(a.option)) for sc in scenes for s in a.schemes for h in H_DX
             for c in CFL]
