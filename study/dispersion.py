@@ -87,6 +87,7 @@ def measured_period(t, eta) -> tuple[float, int]:
 
 def run(job) -> dict:
     from pulph.case import build_case
+    from study.store import code_commit
     from study.stress import run_watched
 
     scheme, label, options, ka = job
@@ -109,7 +110,8 @@ def run(job) -> dict:
             "depth": depth, "dx": dx, "kH": k * depth,
             "n": w["n0"], "ended": why == "end", "why": why, "T": period, "T0": t0,
             "Tc": tc, "crossings": crossings, "err": period / t0 - 1.0,
-            "err_c": period / tc - 1.0, "comp": tc / t0 - 1.0, "wall_s": w["wall_s"]}
+            "err_c": period / tc - 1.0, "comp": tc / t0 - 1.0, "wall_s": w["wall_s"],
+            "commit": code_commit()}
 
 
 def write(rows):
@@ -120,7 +122,8 @@ def write(rows):
            "T from the zero crossings of the middle probe's elevation; T0 from omega^2 = "
            "g k tanh(kH); Tc the same for the weakly compressible fluid (c0 = 10 sqrt(gH)).",
            "", "| scheme | run | kH | particles | T [s] | T0 [s] | T/T0 - 1 | Tc/T0 - 1 | "
-           "T/Tc - 1 | crossings | wall [s] |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+           "T/Tc - 1 | crossings | wall [s] | commit |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in sorted(rows, key=lambda r: (*_key(r)[:2], _key(r)[3], order.index(r["label"]))):
         stop = "" if r["ended"] else " (stopped)"
         v = _key(r)[1]
@@ -130,7 +133,7 @@ def write(rows):
         out.append(f"| {name} | {run}{ka}{stop} | {r['kH']:.3f} | "
                    f"{r['n']} | {r['T']:.5f} | {r['T0']:.5f} | {100 * r['err']:+.3f} % | "
                    f"{100 * r['comp']:+.3f} % | {100 * r['err_c']:+.3f} % | {r['crossings']} | "
-                   f"{r['wall_s']:.0f} |")
+                   f"{r['wall_s']:.0f} | {r.get('commit', 'not recorded')} |")
     out += [f"* {r['scheme']} ({_key(r)[1]}) {r['label']}: {r['why']}" for r in rows
             if not r["ended"]]
     OUT.with_suffix(".md").write_text("\n".join(out) + "\n")
