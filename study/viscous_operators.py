@@ -20,7 +20,7 @@ Operators (V_j = m_j / rho_j, W the Wendland C2 kernel, h the scheme's, r = r_j 
 M_i = sum_j W V_j r (x) r, A_i the blended inverse of docs/method.md §2.3, theta = 0.5):
 
 * ``mc_ulph``: Monaghan-Cleary with the ULPH weight, 8 sum_j (u_ji . r / r^2) W Abar r V_j,
-  Abar = (A_i + A_j) / 2 (ULPH-ESDT's default, docs/method.md §2.8);
+  Abar = (A_i + A_j) / 2 (ULPH-ESDT's default, docs/method.md §2.6);
 * ``mc_kernel``: Monaghan-Cleary with the kernel gradient, 8 sum_j (u_ji . r / r^2)
   grad W V_j (delta-plus-SPH's);
 * ``lap_ulph``: the ULPH Laplacian 2d / tr(M_i) sum_j W u_ji V_j (``viscous=laplacian``);
@@ -111,6 +111,8 @@ def operators(pos, vol, h, u, length=1.0, theta=0.5):
 
 
 def measure(scheme: str, level: int, t: float) -> dict:
+    """One row: the vortex of ``level`` run with ``scheme`` to ``t`` [s] on one rank, and
+    each operator's D / D_exact - 1 on its particles for both fields."""
     from mpi4py import MPI
 
     from pulph.case import build_case
