@@ -2,6 +2,12 @@
 [--plan]``: run (or reuse) the runs of the paper's study and write its figures and tables
 under ``study/results/paper/``. See :mod:`study.paper`.
 
+``python -m study suite [--table]``: the stress suite at both levels (and the dam break at
+a/100) and the stability maps of both scenes, each scheme at its defaults (many hours on
+one core; rows are stored as each run ends), then their tables and figures; with
+``--table`` only the tables and figures, from the stored rows. See :mod:`study.stress`
+and :mod:`study.stability_map`.
+
 The runs are taken in the order fig3, table1, errorcost (coarse cells first) while their
 estimated time fits the budget (default 60 min of new runs; 0 = no limit); the plan says
 which runs are left out. Summaries already in ``study/results/paper/runs/`` are reused
@@ -28,7 +34,20 @@ def main(argv=None) -> int:
                    help="minutes of new runs to start (estimated); 0 = no limit")
     p.add_argument("--force", action="store_true", help="rerun even if a summary exists")
     p.add_argument("--plan", action="store_true", help="list the runs and estimates, run none")
+    q = sub.add_parser("suite", help="the stress suite and the stability maps (README tables)")
+    q.add_argument("--table", action="store_true",
+                   help="run nothing: rewrite the tables and figures from the stored rows")
     args = ap.parse_args(argv)
+    if args.command == "suite":
+        from study import stability_map, stress
+
+        table = ["--table"] if args.table else []
+        if not args.table:
+            stress.main(["--level", "both"])
+            stress.main(["--level", "3", "--only", "dam_break"])
+        stress.main(table or ["--table"])
+        stability_map.main(table or ["--scene", "both"])
+        return 0
     if args.budget < 0:
         ap.error(f"--budget={args.budget} must be >= 0")
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(message)s", datefmt="%H:%M:%S")

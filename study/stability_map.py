@@ -134,7 +134,7 @@ def write(rows):
         figure(rows, scene)
 
 
-def main():
+def main(argv=None):
     from study.store import merged
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -144,7 +144,7 @@ def main():
     ap.add_argument("--option", nargs="*", default=[], help="scheme options KEY=VALUE")
     ap.add_argument("--table", action="store_true",
                     help="run nothing: rewrite the table and the figures from the stored rows")
-    a = ap.parse_args()
+    a = ap.parse_args(argv)
     if a.table:
         write(json.loads(OUT.with_suffix(".json").read_text()))
         return

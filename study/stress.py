@@ -299,7 +299,7 @@ def write(rows) -> None:
     sys.stdout.write("\n".join(lines) + "\n")
 
 
-def main():
+def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--level", choices=["1", "2", "3", "both"], default="1")
     ap.add_argument("--only", nargs="*", default=SCENES)
@@ -310,7 +310,7 @@ def main():
                     help="write each run's outputs and checkpoints into DIR/SCENE_SCHEME_LEVEL")
     ap.add_argument("--table", action="store_true",
                     help="run nothing: rewrite stress.md and the figure from stress.json")
-    a = ap.parse_args()
+    a = ap.parse_args(argv)
     path = OUT.with_suffix(".json")
     if a.table:
         write(json.loads(path.read_text()))
