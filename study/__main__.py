@@ -41,12 +41,11 @@ def main(argv=None) -> int:
     if args.command == "suite":
         from study import stability_map, stress
 
-        table = ["--table"] if args.table else []
-        if not args.table:
+        if not args.table:  # each run's row is stored as it ends, then the tables drawn
             stress.main(["--level", "both"])
             stress.main(["--level", "3", "--only", "dam_break"])
-        stress.main(table or ["--table"])
-        stability_map.main(table or ["--scene", "both"])
+        stress.main(["--table"])
+        stability_map.main(["--table"] if args.table else ["--scene", "both"])
         return 0
     if args.budget < 0:
         ap.error(f"--budget={args.budget} must be >= 0")
