@@ -47,14 +47,13 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 OUT = ROOT / "study" / "results" / "viscous_operators"
 OPERATORS = ("mc_ulph", "mc_kernel", "lap_ulph", "lap_ulph_g", "lap_4th")
-ALPHA = 7.0 / (4.0 * math.pi)  # Wendland C2, 2-D
 
 
 def kernel(r, h):
-    """(W, F) of the Wendland C2 kernel: W [1/m^2] and F = -W'/r [1/m^4]."""
-    q = r / h
-    t = np.clip(1.0 - 0.5 * q, 0.0, None)
-    return ALPHA / h**2 * t**4 * (2.0 * q + 1.0), 5.0 * ALPHA / h**4 * t**3
+    """(W [1/m^2], F = -W'/r [1/m^4]) of pulph's kernel at the distances r [m]."""
+    from pulph.physics.kernel import f_c2, w_c2
+
+    return np.vectorize(w_c2)(r, h), np.vectorize(f_c2)(r, h)
 
 
 def pairs_periodic(pos, reach, length):
