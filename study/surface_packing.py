@@ -1,0 +1,138 @@
+"""How closely the free-surface particles of ULPH-ESDT's standing wave pack (issue 15).
+
+    python study/surface_packing.py [--option KEY=VALUE ...] [--dx 0.02] [--periods 10]
+                                    [--jobs 2] [--variants]
+
+The paper's standing wave (H = 1 m, one wavelength, 2A/H = 0.1, Re = 2500, h = 1.35dx,
+hexagonal lattice, one rank) run period by period. At each whole period it records, for
+the free-surface and the vicinity rows (docs/method.md §4.2), the distance of each
+particle to its nearest neighbour over dx (the hexagonal lattice starts at 1.075), its
+minimum and the fraction below 0.75 (the Wendland C2 pair weight W(r) r of the ULPH
+operators peaks at r = 0.55h = 0.74dx, so a pair closer than that is pushed apart less
+the closer it gets), the number of free-surface particles, and Em/E0 against the linear
+viscous reference (pulph.reference.linear_ivp). Eq. 4's late collapse at dx = H/100
+(docs/results.md, dispersion) starts in these rows.
+
+``--option`` adds a variant of the defaults (scheme options); ``--variants`` runs the set
+the study compares (defaults, ``m_iso=0``). Results: study/results/surface_packing.md
+and .json (rows of earlier runs are kept; a rerun replaces its own).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+OUT = ROOT / "study" / "results" / "surface_packing"
+FREE, VICINITY = 2, 1  # pulph.physics.freesurface classes
+CLOSE = 0.75  # nearest-neighbour distance / dx counted as packed
+VARIANTS = [(), ("m_iso=0",)]
+
+
+def nearest(pos: np.ndarray, rows: np.ndarray, length: float) -> np.ndarray:
+    """Distance [m] from each of ``rows`` int[m] to its nearest other particle of ``pos``
+    float64[n, 2], periodic in x with period ``length`` [m] (brute force: m is small)."""
+    d = pos[None, :, :] - pos[rows, None, :]
+    d[..., 0] -= length * np.round(d[..., 0] / length)
+    r2 = (d ** 2).sum(-1)
+    r2[np.arange(len(rows)), rows] = np.inf
+    return np.sqrt(r2.min(axis=1))
+
+
+def run(job) -> dict:
+    from mpi4py import MPI
+
+    from pulph.case import build_case
+    from pulph.reference import linear_ivp
+    from pulph.simulation import Simulation, Unstable
+    from study.store import code_commit
+
+    options, dx, periods = job
+    case = build_case("standing_wave", [f"dx={dx:g}", "length=1", f"periods={periods:g}",
+                                        "re=2500", "scheme=ulph-esdt", "h_dx=1.35",
+                                        "snapshots=0"], list(options))
+    sim = Simulation(case, MPI.COMM_SELF, None)
+    k, omega = case.extra["k"], case.extra["omega"]
+    period = 2.0 * math.pi / omega
+    amp = case.params.eps * case.params.depth / 2.0
+    t_ref, _, em_ref, _ = linear_ivp(k, case.params.depth, case.nu, amp,
+                                     (periods + 0.5) * period)
+    rows, why = [], "end"
+    e0 = np.asarray(sim.e0, float)  # (Ek, Ep, Ec) at t = 0; E0 = Ek(0)
+    for p in range(int(periods) + 1):
+        if p:
+            n_to = min(sim.n_steps, round(p * period / sim.dt))
+            try:
+                sim.run(n_to - sim.step_count, finish=False)
+            except Unstable as e:
+                why = str(e)
+                break
+        e = np.asarray(sim.outputs.measure(sim)[0], float)
+        em = (e[0] + e[1] - e0[1] + e[2] - e0[2]) / e0[0]  # Em/E0 as the diagnostics
+        cls = np.asarray(sim.cls_own)
+        row = {"period": p, "t": sim.t, "em": em,
+               "em_err": em - float(np.interp(sim.t, t_ref, em_ref))}
+        for name, c in (("free", FREE), ("vicinity", VICINITY)):
+            sel = np.flatnonzero(cls == c)
+            r = nearest(np.asarray(sim.pos), sel, 1.0) / dx
+            row[name] = {"n": int(len(sel)), "min": float(r.min()),
+                         "close": float(np.mean(r < CLOSE))}
+        rows.append(row)
+    return {"variant": ", ".join(options) or "defaults", "dx": dx, "periods": periods,
+            "why": why, "rows": rows, "commit": code_commit()}
+
+
+def write(results):
+    out = ["# Packing of the free-surface rows (`python study/surface_packing.py`)", "",
+           "ULPH-ESDT, the paper's standing wave (H = 1 m, 2A/H = 0.1, Re = 2500, h = 1.35dx, "
+           "hex lattice, one rank). Per whole period: the free-surface rows' nearest-"
+           "neighbour distance over dx (least; share below 0.75), the vicinity rows' least, "
+           "the number of free-surface particles, and Em/E0 minus the linear viscous "
+           "reference.", ""]
+    for r in sorted(results, key=lambda r: (r["dx"], r["variant"])):
+        out += [f"## {r['variant']}, dx = {r['dx']:g} m ({r['commit']}; {r['why']})", "",
+                "| t/T | free: n | free: least | free: share < 0.75 | vicinity: least | "
+                "Em/E0 − ref |", "|---|---|---|---|---|---|"]
+        out += [f"| {x['period']} | {x['free']['n']} | {x['free']['min']:.2f} | "
+                f"{x['free']['close']:.2f} | {x['vicinity']['min']:.2f} | "
+                f"{x['em_err']:+.4f} |" for x in r["rows"]]
+        out.append("")
+    OUT.with_suffix(".md").write_text("\n".join(out))
+    OUT.with_suffix(".json").write_text(json.dumps(results, indent=1) + "\n")
+
+
+def _key(r):
+    return r["variant"], r["dx"], r["periods"]
+
+
+def main(argv=None):
+    from study.store import merged
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--option", nargs="*", default=None, help="scheme options KEY=VALUE")
+    ap.add_argument("--variants", action="store_true", help="defaults and m_iso=0")
+    ap.add_argument("--dx", type=float, default=0.02)
+    ap.add_argument("--periods", type=float, default=10.0)
+    ap.add_argument("--jobs", type=int, default=2)
+    a = ap.parse_args(argv)
+    sets = list(VARIANTS) if a.variants else []
+    if a.option is not None:
+        sets.append(tuple(a.option))
+    sets = sets or [()]
+    new = []
+    with ProcessPoolExecutor(a.jobs) as ex:
+        for f in [ex.submit(run, (s, a.dx, a.periods)) for s in sets]:
+            new.append(f.result())
+            write(merged(OUT, new, _key))
+
+
+if __name__ == "__main__":
+    main()
