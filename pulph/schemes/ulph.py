@@ -65,10 +65,6 @@ class UlphOptions(Common):
     contact: float = param(0.5, "-", "range of the contact spring between fluid particles, "
                            "as a fraction of their size sqrt(m/rho) (0 = off; "
                            "docs/method.md §6)", lo=0.0, hi=1.0)
-    m_iso_band: float = param(0.0, "h", "with > 0, the blend m_iso acts near the free "
-                              "surface only: theta = m_iso (1 - l/(band h)) at distance l "
-                              "from the nearest free-surface particle, 0 beyond (0 = "
-                              "everywhere)", lo=0.0, hi=2.0)
     delta_u: float = param(0.01, "-", "velocity diffusion coefficient (not in the paper; "
                            "0 = off)", lo=0.0, hi=1.0)
 
@@ -94,9 +90,8 @@ class UlphEsdt(Scheme):
         self.evolves_mass = o.mass_flux and o.shifting
         self.chi_tab = ulph.chi_table(s.h, s.dx, o.shift_r, o.shift_n)
         self.smooth_ref = o.m_iso > 0 and o.m_iso_ref != "iso"
-        self.band = o.m_iso > 0 and o.m_iso_band > 0 and not self.smooth_ref
         self.moments_loop = ulph.moments_loop(
-            ulph.MomentTerms(o.m_prime, o.m_iso > 0 and not self.smooth_ref and not self.band))
+            ulph.MomentTerms(o.m_prime, o.m_iso > 0 and not self.smooth_ref))
         self.pterms = ulph.PrepareTerms(esdt=self.esdt, gradrho=o.delta > 0,
                                         gradu=o.delta_u > 0, shifting=o.shifting,
                                         vicinity_chi=o.vicinity_shift == "chi")
@@ -203,21 +198,6 @@ class UlphEsdt(Scheme):
                           float(self.options.m_iso), float(self.options.m_eig_min),
                           float(self.options.m_tr_min),
                           self._matrices(loc))
-        if self.band:
-            self._band_blend(loc)
-
-    def _band_blend(self, loc):
-        """The blend of §2.3 with theta_i = m_iso (1 - l_i / (band h)), 0 beyond: owned
-        rows, after the moments loop wrote the full M^-1 and the mean diagonal."""
-        n, o = loc.n_own, self.options
-        th = o.m_iso * np.clip(1.0 - loc.dist_free[:n] / (o.m_iso_band * self.scene.h),
-                               0.0, 1.0)
-        floor = ulph.M_FLOOR * 5.0 / 18.0 * self.scene.h ** 2
-        s_iso = 1.0 / np.maximum(loc.mdiag[:n], floor)
-        full = loc.minv_full[:n] if not o.m_prime else loc.minv[:n].copy()
-        loc.minv[:n, 0] = (1.0 - th) * full[:, 0] + th * s_iso
-        loc.minv[:n, 1] = (1.0 - th) * full[:, 1]
-        loc.minv[:n, 2] = (1.0 - th) * full[:, 2] + th * s_iso
 
     def _smooth_blend(self, nb):
         loc = nb.loc
