@@ -214,6 +214,8 @@ def _cell(r) -> str:
         bad.append(f"decay {100 * r['energy']:+.1f} %")
     elif r["energy_what"].startswith("max (Em-Em0)") and r["energy"] > 0.0:  # must not rise
         bad.append(f"Em +{r['energy']:.4f}")
+    elif _wave_out(r):
+        bad.append(f"Em/E0 {1.0 - r['energy']:+.2f}")  # at the end
     return text + (f" ({', '.join(bad)})" if bad else "")
 
 
@@ -235,10 +237,17 @@ def summary(rows) -> list[str]:
 
 def _short_of(r) -> bool:
     """A run that ended but missed the suite's measure: Em above Em(0) in a dissipative
-    flow, or a vortex's decay rate more than 1 % off at 100 x 100 particles (level 2)."""
+    flow, a wave's Em outside [0, E0] at the end (_wave_out), or a vortex's decay rate
+    more than 1 % off at 100 x 100 particles (level 2)."""
     if r["scene"].startswith("vortex"):
         return r["level"] >= 2 and abs(r["energy"]) > 0.01
-    return r["energy_what"].startswith("max (Em-Em0)") and r["energy"] > 0.0
+    return (r["energy_what"].startswith("max (Em-Em0)") and r["energy"] > 0.0) or _wave_out(r)
+
+
+def _wave_out(r) -> bool:
+    """An inviscid wave whose Em ended outside [0, E0]: above E0 it gained energy, below 0
+    the still water's own energy fell (its level sank), neither of which the flow can do."""
+    return r["energy_what"] == "1 - Em/E0 at the end" and not 0.0 <= r["energy"] <= 1.0
 
 
 def figure(rows) -> None:
@@ -277,8 +286,8 @@ def figure(rows) -> None:
     for side in ax.spines.values():
         side.set_visible(False)
     ax.set_title("Stress suite at the defaults (python study/stress.py): end or stop "
-                 "(fraction of t_end reached); amber: ended, but Em rose or the vortex's "
-                 "decay is > 1 % off", fontsize=8)
+                 "(fraction of t_end reached); amber: ended, but Em rose, a wave's Em left "
+                 "[0, E0] or the vortex's decay is > 1 % off", fontsize=8)
     fig.savefig(OUT.parent / "stress_suite.png", dpi=120, bbox_inches="tight")
     plt.close(fig)
 
