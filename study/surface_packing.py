@@ -6,10 +6,9 @@
 The paper's standing wave (H = 1 m, one wavelength, 2A/H = 0.1, Re = 2500, h = 1.35dx,
 hexagonal lattice, one rank) run period by period. At each whole period it records, for
 the free-surface and the vicinity rows (docs/method.md §4.2), the distance of each
-particle to its nearest neighbour over dx (the hexagonal lattice starts at 1.075), its
-minimum and the fraction below 0.75 (the Wendland C2 pair weight W(r) r of the ULPH
-operators peaks at r = 0.55h = 0.74dx, so a pair closer than that is pushed apart less
-the closer it gets), the number of free-surface particles, and Em/E0 against the linear
+particle to its nearest neighbour over dx (about 1.07 on the initial hexagonal lattice),
+its minimum and the fraction below 0.75 (near the peak of the ULPH pair weight W(r) r,
+r = 0.55h = 0.745dx), the number of free-surface particles, and Em/E0 against the linear
 viscous reference (pulph.reference.linear_ivp). Eq. 4's late collapse at dx = H/100
 (docs/results.md, dispersion) starts in these rows.
 
@@ -32,7 +31,6 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 OUT = ROOT / "study" / "results" / "surface_packing"
-FREE, VICINITY = 2, 1  # pulph.physics.freesurface classes
 CLOSE = 0.75  # nearest-neighbour distance / dx counted as packed
 VARIANTS = [(), ("m_iso=0",)]
 
@@ -51,6 +49,7 @@ def run(job) -> dict:
     from mpi4py import MPI
 
     from pulph.case import build_case
+    from pulph.physics.freesurface import FREE, VICINITY
     from pulph.reference import linear_ivp
     from pulph.simulation import Simulation, Unstable
     from study.store import code_commit
@@ -75,14 +74,14 @@ def run(job) -> dict:
             except Unstable as e:
                 why = str(e)
                 break
-        e = np.asarray(sim.outputs.measure(sim)[0], float)
-        em = (e[0] + e[1] - e0[1] + e[2] - e0[2]) / e0[0]  # Em/E0 as the diagnostics
+        ek, ep, ec = sim.outputs.measure(sim)[0]
+        em = (ek + (ep - e0[1]) + (ec - e0[2])) / e0[0]  # Em/E0, as Outputs.sample has it
         cls = np.asarray(sim.cls_own)
         row = {"period": p, "t": sim.t, "em": em,
                "em_err": em - float(np.interp(sim.t, t_ref, em_ref))}
         for name, c in (("free", FREE), ("vicinity", VICINITY)):
             sel = np.flatnonzero(cls == c)
-            r = nearest(np.asarray(sim.pos), sel, 1.0) / dx
+            r = nearest(np.asarray(sim.pos), sel, case.params.length) / dx
             row[name] = {"n": int(len(sel)), "min": float(r.min()),
                          "close": float(np.mean(r < CLOSE))}
         rows.append(row)
