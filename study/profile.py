@@ -96,9 +96,16 @@ def instrument(sim, clock: Clock) -> None:
     sim.outputs.after_step = w("outputs (diagnostics)", sim.outputs.after_step)
     sim.maybe_rebalance = w("rebalance check", sim.maybe_rebalance)
     once, every = sim.scheme._plans()
-    sim.scheme._plan_cache = tuple(
-        [Loop(it.name, it.what, w(f"loop {it.name}", it.run)) if isinstance(it, Loop) else it
-         for it in plan] for plan in (once, every))
+
+    def timed(plan):
+        return [Loop(it.name, it.what, w(f"loop {it.name}", it.run)) if isinstance(it, Loop)
+                else it for it in plan]
+
+    sim.scheme._plan_cache = (timed(once), timed(every))
+    # the half evaluations of integrator=verlet (schemes.base.PARTS)
+    from pulph.schemes.base import PARTS
+
+    sim.scheme._part_cache = {p: timed(sim.scheme.stage_plan(p)) for p in PARTS[1:]}
 
 
 def worker(a) -> None:
@@ -112,7 +119,8 @@ def worker(a) -> None:
     comm = MPI.COMM_WORLD
     warm_up(comm)
     case = build_case("standing_wave", [f"dx={a.dx:g}", f"re={a.re:g}", f"scheme={a.scheme}",
-                                        f"h_dx={a.h_dx:g}", "snapshots=0"], [])
+                                        f"h_dx={a.h_dx:g}", "snapshots=0",
+                                        *([f"cfl={a.cfl:g}"] if a.cfl else [])], a.opt)
     sim = Simulation(case, comm, None)
     sim.outputs.start(sim)
     clock = Clock()
@@ -150,7 +158,8 @@ def table(row) -> list[str]:
     names = sorted({k for r in ranks for k in r["excl"]},
                    key=lambda k: -max(r["excl"].get(k, 0.0) for r in ranks))
     step_ms = 1e3 * max(r["wall_s"] for r in ranks) / steps
-    out = [f"### {row['scheme']}, h = {row['h_dx']:g}dx, {row['ranks']} rank(s), "
+    opt = f", {row['opt']}" if row.get("opt") else ""
+    out = [f"### {row['scheme']}{opt}, h = {row['h_dx']:g}dx, {row['ranks']} rank(s), "
            f"{row['n']} particles, {steps} steps: {step_ms:.1f} ms/step "
            f"({row.get('commit', '?')})", "",
            "| item | ms/step, rank 0 | ms/step, slowest rank | share | calls/step | "
@@ -197,7 +206,8 @@ def summary(rows) -> list[str]:
         share = dict.fromkeys(GROUPS, 0.0)
         for k, t in rk["excl"].items():
             share[category(k)] += t
-        out.append(f"| {r['scheme']} | {r['ranks']} | {r['n']} | "
+        opt = f" ({r['opt']})" if r.get("opt") else ""
+        out.append(f"| {r['scheme']}{opt} | {r['ranks']} | {r['n']} | "
                    f"{1e3 * wall / r['steps']:.1f} | "
                    + " | ".join(f"{100 * share[g] / rk['wall_s']:.0f} %" for g in GROUPS)
                    + f" | {r.get('commit', '?')} |")
@@ -282,6 +292,9 @@ def main(argv=None):
     ap.add_argument("--steps", type=int, default=100)
     ap.add_argument("--re", type=float, default=float("inf"), help="Reynolds number")
     ap.add_argument("--ranks", type=int, nargs="*", default=[1, 2])
+    ap.add_argument("--opt", nargs="*", default=[],
+                    help="scheme options, e.g. integrator=verlet")
+    ap.add_argument("--cfl", type=float, default=None, help="the CFL number (case default)")
     ap.add_argument("--only", nargs="*", default=list(SCHEMES))
     ap.add_argument("--table", action="store_true", help="redraw the tables from the rows")
     ap.add_argument("--terms", action="store_true",
@@ -307,13 +320,17 @@ def main(argv=None):
         for ranks in a.ranks:
             cmd = ["mpirun", "--oversubscribe", "-n", str(ranks), sys.executable, __file__,
                    "--worker", "--scheme", scheme, "--h-dx", str(SCHEMES[scheme]),
-                   "--dx", str(a.dx), "--steps", str(a.steps), "--re", str(a.re)]
+                   "--dx", str(a.dx), "--steps", str(a.steps), "--re", str(a.re),
+                   *(["--opt", *a.opt] if a.opt else []),
+                   *(["--cfl", str(a.cfl)] if a.cfl else [])]
             res = subprocess.run(cmd, cwd=ROOT, env=env, check=True, capture_output=True,
                                  text=True)
             row = json.loads([ln for ln in res.stdout.splitlines() if ln.startswith("{")][-1])
             row["commit"] = code_commit()
+            row["opt"] = " ".join(a.opt + ([f"cfl={a.cfl:g}"] if a.cfl else []))
             new.append(row)
-            write(merged(OUT, new, lambda r: (r["scheme"], r["ranks"], r["dx"], r["commit"])))
+            write(merged(OUT, new, lambda r: (r["scheme"], r["ranks"], r["dx"], r["commit"],
+                                              r.get("opt", ""))))
             print("\n".join(table(row)), flush=True)
 
 

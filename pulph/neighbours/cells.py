@@ -4,6 +4,13 @@ The local arrays hold owned particles first, then halo copies and wall ghosts.
 Only owned rows get a list (gather form). Each list is sorted by a global key
 (particle id and image kind) so that every pair sum is accumulated in the same
 order whatever the decomposition: 1, 2 and 3 ranks then agree to round-off.
+
+The cells are half the search radius wide, so a row's candidates are the 5 x 5 cells
+around its own (2.0 r^2 of area for the circle's 3.1 r^2, against 9 r^2 with cells one
+radius wide), and the positions are copied in cell order so that the candidate loop
+reads memory in order. One distance pass fills each row's slots, sized by its
+candidate count, and a compaction makes the CSR arrays (study/results/neighbour_search.md
+has the timings).
 """
 
 from __future__ import annotations
@@ -12,10 +19,16 @@ import numpy as np
 
 from pulph.jit import loop, prange, serial
 
+SUB = 2  # cells per search radius
+
 
 @serial
 def _bin(pos, lo_x, lo_y, cell, ncx, ncy):
-    """Counting sort of particles into cells: returns (cell_start, order, cell_of)."""
+    """Counting sort of particles into cells.
+
+    Returns (cell_start int64[ncx ncy + 1], order int64[n]: rows in cell order,
+    cell_of int64[n], xy float64[n, 2]: the positions in cell order).
+    """
     n = pos.shape[0]
     cell_of = np.empty(n, np.int64)
     counts = np.zeros(ncx * ncy + 1, np.int64)
@@ -29,57 +42,59 @@ def _bin(pos, lo_x, lo_y, cell, ncx, ncy):
         counts[c + 1] += counts[c]
     fill = counts[:-1].copy()
     order = np.empty(n, np.int64)
+    xy = np.empty((n, 2), np.float64)
     for i in range(n):
         c = cell_of[i]
-        order[fill[c]] = i
-        fill[c] += 1
-    return counts, order, cell_of
+        k = fill[c]
+        order[k] = i
+        xy[k, 0] = pos[i, 0]
+        xy[k, 1] = pos[i, 1]
+        fill[c] = k + 1
+    return counts, order, cell_of, xy
 
 
 @loop
-def _count(n_own, pos, radius, cell_start, order, cell_of, ncy, ncx, out):
-    r2max = radius * radius
+def _capacity(n_own, cell_start, cell_of, ncx, ncy, out):
+    """out[i]: the rows in the cells around row i's (an upper bound of its neighbours)."""
     for i in prange(n_own):
         c = cell_of[i]
         cx0 = c // ncy
         cy0 = c % ncy
+        y0 = max(cy0 - SUB, 0)
+        y1 = min(cy0 + SUB + 1, ncy)
         cnt = 0
-        for cx in range(max(cx0 - 1, 0), min(cx0 + 2, ncx)):
-            for cy in range(max(cy0 - 1, 0), min(cy0 + 2, ncy)):
-                cc = cx * ncy + cy
-                for k in range(cell_start[cc], cell_start[cc + 1]):
-                    j = order[k]
-                    if j == i:
-                        continue
-                    dx = pos[j, 0] - pos[i, 0]
-                    dy = pos[j, 1] - pos[i, 1]
-                    if dx * dx + dy * dy < r2max:
-                        cnt += 1
+        for cx in range(max(cx0 - SUB, 0), min(cx0 + SUB + 1, ncx)):
+            cnt += cell_start[cx * ncy + y1] - cell_start[cx * ncy + y0]
         out[i] = cnt
 
 
 @loop
-def _fill(n_own, pos, radius, cell_start, order, cell_of, ncy, ncx, key, start, index):
+def _fill(n_own, pos, radius, cell_start, order, cell_of, xy, ncx, ncy, key, slot, index,
+          count):
+    """Row i's neighbours within ``radius``, sorted by ``key``, into index[slot[i]:...];
+    their number into count[i]."""
     r2max = radius * radius
     for i in prange(n_own):
         c = cell_of[i]
         cx0 = c // ncy
         cy0 = c % ncy
-        m = start[i]
-        for cx in range(max(cx0 - 1, 0), min(cx0 + 2, ncx)):
-            for cy in range(max(cy0 - 1, 0), min(cy0 + 2, ncy)):
-                cc = cx * ncy + cy
-                for k in range(cell_start[cc], cell_start[cc + 1]):
+        y0 = max(cy0 - SUB, 0)
+        y1 = min(cy0 + SUB + 1, ncy)
+        xi = pos[i, 0]
+        yi = pos[i, 1]
+        a = slot[i]
+        m = a
+        for cx in range(max(cx0 - SUB, 0), min(cx0 + SUB + 1, ncx)):
+            # the cells cx*ncy + y0 .. y1-1 are contiguous in cell order
+            for k in range(cell_start[cx * ncy + y0], cell_start[cx * ncy + y1]):
+                dx = xy[k, 0] - xi
+                dy = xy[k, 1] - yi
+                if dx * dx + dy * dy < r2max:
                     j = order[k]
-                    if j == i:
-                        continue
-                    dx = pos[j, 0] - pos[i, 0]
-                    dy = pos[j, 1] - pos[i, 1]
-                    if dx * dx + dy * dy < r2max:
+                    if j != i:
                         index[m] = j
                         m += 1
         # insertion sort of this row by key: a decomposition-independent order
-        a = start[i]
         for p in range(a + 1, m):
             v = index[p]
             kv = key[v]
@@ -88,6 +103,16 @@ def _fill(n_own, pos, radius, cell_start, order, cell_of, ncy, ncx, key, start, 
                 index[q + 1] = index[q]
                 q -= 1
             index[q + 1] = v
+        count[i] = m - a
+
+
+@loop
+def _compact(n_own, slot, start, loose, index):
+    for i in prange(n_own):
+        a = slot[i]
+        b = start[i]
+        for p in range(start[i + 1] - b):
+            index[b + p] = loose[a + p]
 
 
 def neighbour_lists(n_own: int, pos: np.ndarray, radius: float, key: np.ndarray):
@@ -110,13 +135,20 @@ def neighbour_lists(n_own: int, pos: np.ndarray, radius: float, key: np.ndarray)
         return np.zeros(1, np.int64), np.zeros(0, np.int64)
     lo = pos.min(axis=0)
     hi = pos.max(axis=0)
-    ncx = max(1, int((hi[0] - lo[0]) / radius) + 1)
-    ncy = max(1, int((hi[1] - lo[1]) / radius) + 1)
-    cell_start, order, cell_of = _bin(pos, lo[0], lo[1], radius, ncx, ncy)
+    cell = radius / SUB
+    ncx = max(1, int((hi[0] - lo[0]) / cell) + 1)
+    ncy = max(1, int((hi[1] - lo[1]) / cell) + 1)
+    cell_start, order, cell_of, xy = _bin(pos, lo[0], lo[1], cell, ncx, ncy)
+    cap = np.empty(n_own, np.int64)
+    _capacity(n_own, cell_start, cell_of, ncx, ncy, cap)
+    slot = np.zeros(n_own + 1, np.int64)
+    np.cumsum(cap, out=slot[1:])
+    loose = np.empty(slot[-1], np.int64)
     counts = np.empty(n_own, np.int64)
-    _count(n_own, pos, radius, cell_start, order, cell_of, ncy, ncx, counts)
+    _fill(n_own, pos, radius, cell_start, order, cell_of, xy, ncx, ncy, key, slot, loose,
+          counts)
     start = np.zeros(n_own + 1, np.int64)
     np.cumsum(counts, out=start[1:])
     index = np.empty(start[-1], np.int64)
-    _fill(n_own, pos, radius, cell_start, order, cell_of, ncy, ncx, key, start, index)
+    _compact(n_own, slot, start, loose, index)
     return start, index

@@ -20,6 +20,27 @@ def test_random_points_match_brute_force_and_are_sorted_by_key():
         assert np.all(np.diff(key[got]) > 0)
 
 
+def test_degenerate_boxes_match_brute_force():
+    """One cell, a thin strip, coincident points and no owned rows (the cell grid's edges)."""
+    rng = np.random.default_rng(7)
+    cases = [
+        (rng.uniform(0, 0.01, size=(50, 2)), 0.5),            # every point in one cell
+        (np.c_[rng.uniform(0, 3, 300), np.zeros(300)], 0.07),  # a line: one cell row
+        (np.repeat(rng.uniform(0, 1, size=(40, 2)), 3, axis=0), 0.2),  # triples
+        (rng.uniform(0, 1, size=(30, 2)), 0.3),
+    ]
+    for pos, radius in cases:
+        n = len(pos)
+        key = rng.permutation(n).astype(np.int64)
+        for n_own in (0, 1, n // 2, n):
+            start, index = neighbour_lists(n_own, pos, radius, key)
+            assert len(start) == n_own + 1 and start[-1] == len(index)
+            for i in range(n_own):
+                got = index[start[i]:start[i + 1]]
+                assert sorted(got.tolist()) == brute_neighbours(pos, i, radius)
+                assert np.all(np.diff(key[got]) > 0)
+
+
 def periodic_mirrored_reference(pos, length, radius):
     """Brute force over the true geometry: x-periodic images and the y = 0 mirror."""
     n = len(pos)
