@@ -1,12 +1,14 @@
 """The rows a rank's loops see in one time step, their neighbour lists and their refresh.
 
-Built once per step (:meth:`Neighbourhood.build`): the owned rows, the halo rows received
-from the neighbouring slabs (x-shifted across a periodic seam), the ghost rows mirrored
-across each wall of a solid inside the box (pulph/solids.py) and then across each wall side
-of the box, and CSR neighbour lists of the owned rows sorted by global key. Within
-the step, :meth:`refresh_state` brings a stage's state into every row and
-:meth:`refresh` the halo and ghost rows of fields a later loop reads from neighbours, by
-each field's ghost rule (pulph/physics/walls.py).
+Built when the lists' skin is used up (:meth:`Neighbourhood.build`, at most once a step):
+the owned rows, the halo rows received from the neighbouring slabs (x-shifted across a
+periodic seam), the ghost rows mirrored across each wall of a solid inside the box
+(pulph/solids.py) and then across each wall side of the box, and CSR neighbour lists of
+the owned rows within the list radius, sorted by global key. Each step then cuts them to
+its own radius (:meth:`narrow`, at its first state). Within a step, :meth:`refresh_state`
+brings a stage's state into every row and :meth:`refresh` the halo and ghost rows of
+fields a later loop reads from neighbours, by each field's ghost rule
+(pulph/physics/walls.py).
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from pulph import solids as solid_walls
-from pulph.neighbours.cells import neighbour_lists
+from pulph.neighbours.cells import narrowed_lists, neighbour_lists
 from pulph.physics.groups import Pairs
 from pulph.physics.walls import (
     KINDS,
@@ -68,7 +70,9 @@ class Neighbourhood:
         self.loc: Local | None = None
         self.plan = None
         self.pairs: Pairs | None = None
-        self.radius = 0.0
+        self.radius = 0.0  # of the lists of build() [m]
+        self._lists = None  # (start, index) of build(), within ``radius``
+        self._narrow_to = None  # the radius [m] the next refresh_state cuts the lists to
 
     def build(self, ids, pos, mass, radius):
         """Halo plan, ghost layers and neighbour lists within ``radius`` [m]. Collective.
@@ -148,7 +152,15 @@ class Neighbourhood:
         for a, b, r0 in ranges:  # the mirror ghosts (not the periodic images) push back
             loc.spring_r0[a:b] = r0
         start, index = neighbour_lists(n_own, loc.pos, radius, loc.key)
+        self._lists = (start, index)
         self.pairs = Pairs(n_own, start, index, self.h)
+        self._narrow_to = None
+
+    def narrow(self, radius):
+        """Cut the lists of build() to the pairs within ``radius`` [m] at the state of the
+        next refresh_state (the step's first stage). Each row keeps its key order, so the
+        loops see what a build at that state within ``radius`` gives."""
+        self._narrow_to = radius
 
     def _outside_box(self, pos):
         """bool[m]: rows of ``pos`` outside the box (or on its sides)."""
@@ -194,6 +206,10 @@ class Neighbourhood:
                                           self.c0, loc.pos[g.src], loc.vel[g.src],
                                           loc.rho[g.src], loc.mass[g.src])
             loc.pos[s:e], loc.vel[s:e], loc.rho[s:e], loc.mass[s:e] = pg, vg, rg, mg
+        if self._narrow_to is not None:
+            start, index = narrowed_lists(n, loc.pos, self._narrow_to, *self._lists)
+            self.pairs = Pairs(n, start, index, self.h)
+            self._narrow_to = None
 
     def copy_to_ghosts(self, values):
         """Ghost and image rows of ``values`` (an array over all rows) take the value of

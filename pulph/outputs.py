@@ -91,11 +91,12 @@ class Outputs:
         surface height Y [m] float64[probes] at the elevation probes, in one Allreduce.
         Collective."""
         case = sim.case
-        parts = [local_energies(sim.mass, sim.vel, sim.pos, sim.rho, sim.gravity, case.rho0,
+        pos = sim.wrapped_pos()
+        parts = [local_energies(sim.mass, sim.vel, pos, sim.rho, sim.gravity, case.rho0,
                                 case.c0), [float(len(sim.ids)), float(np.sum(sim.mass))]]
         if len(sim.probes):
             period = sim.slabs.length if sim.slabs.periodic else 0.0
-            parts.append(local_surface_sums(sim.pos, sim.cls_own, sim.probes, 2.0 * sim.h,
+            parts.append(local_surface_sums(pos, sim.cls_own, sim.probes, 2.0 * sim.h,
                                             period))
         out = sum_over_ranks(sim.comm, np.concatenate(parts))
         return out[:3], int(round(out[3])), float(out[4]), surface_height(out[5:])
@@ -121,7 +122,8 @@ class Outputs:
     @staticmethod
     def state_fields(sim) -> dict:
         """The owned particles' fields of a snapshot or checkpoint (io/snapshot.py)."""
-        out = {"id": sim.ids, "position": sim.pos, "velocity": sim.vel, "density": sim.rho,
+        out = {"id": sim.ids, "position": sim.wrapped_pos(), "velocity": sim.vel,
+               "density": sim.rho,
                "mass": sim.mass, "pressure": pressure(sim.rho, sim.case.c0, sim.case.rho0),
                "class": sim.cls_own}
         if sim.carry is not None:  # the integrator's rates, for a resume (io/snapshot.py)
@@ -142,6 +144,9 @@ class Outputs:
         if self.out_dir is None:
             return
         name = f"snapshot_{len(self.snapshots):05d}.h5"
+        # the next step makes the lists anew (and wraps the positions), so that a run
+        # resumed from this state takes the same steps as this one (Simulation._begin_step)
+        sim.rebuild_due = True
         self.flush_diagnostics(sim)
         write_snapshot(self.out_dir / name, sim.comm, self.state_fields(sim),
                        self.state_attrs(sim))
@@ -154,6 +159,7 @@ class Outputs:
         self.checkpoints.done()
         if self.out_dir is None:
             return
+        sim.rebuild_due = True  # as after a snapshot
         self.flush_diagnostics(sim)
         write_snapshot(self.out_dir / restart.CHECKPOINT, sim.comm, self.state_fields(sim),
                        self.state_attrs(sim))

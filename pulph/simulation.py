@@ -31,7 +31,7 @@ from pulph.outputs import Outputs, step_count_to
 from pulph.parallel.collectives import gather_by_id, max_over_ranks, sum_over_ranks, total
 from pulph.parallel.comm import first_error
 from pulph.parallel.exchange import Slabs
-from pulph.parallel.slabs import balanced_bounds, imbalance
+from pulph.parallel.slabs import TooManyRanks, balanced_bounds, imbalance
 from pulph.physics.timestep import contact_substeps, substeps
 from pulph.physics.wallforce import (
     contact_rates,
@@ -51,6 +51,10 @@ SKIN = 0.05  # least neighbour skin, as a fraction of the support radius 2h
 # the skin of a step covers SKIN_MOTION times the farthest a particle can move in it
 # (umax dt; the check after the step allows half the skin to each particle of a pair)
 SKIN_MOTION = 4.0
+# the neighbour lists are made within 2h LIST_SKIN beyond the step's radius and kept over the
+# steps while that covers each step's radius plus twice the farthest motion since they were
+# made (Verlet lists, docs/method.md §5.1); study/results/verlet_lists.md has the choice
+LIST_SKIN = 0.2
 REBALANCE_EVERY = 50  # steps between load-imbalance checks
 REBALANCE_ABOVE = 1.10  # max/mean particle count that triggers a rebalance
 
@@ -74,19 +78,37 @@ class Simulation:
         self.rank, self.size = comm.Get_rank(), comm.Get_size()
         choice, box = case.scheme, case.box
         self.h = case.h
-        # halo radius: the skin the case's Mach number may need; the neighbour radius of
-        # each step (nbr_radius) lies between 2h (1 + SKIN) and it
+        # the neighbour radius of each step (nbr_radius) lies between 2h (1 + SKIN) and
+        # 2h (1 + skin_max), the skin the case's Mach number may need; the lists are made
+        # within 2h LIST_SKIN more than the step's radius (at most list_radius, the halo
+        # radius) and kept while that covers the motion since (_begin_step)
         self.skin_max = max(SKIN, 0.5 * SKIN_MOTION * case.mach * choice.cfl)
-        self.radius = 2.0 * self.h * (1.0 + self.skin_max)
         self.nbr_radius = 2.0 * self.h * (1.0 + SKIN)
         # a wall of a solid that is not horizontal mirrors across x: a ghost within the
         # radius of a slab may come from a particle up to twice the radius beyond the
         # ghost, so the halo (and the narrowest slab) is three radii wide
         self.mirrors = mirrors(case.solids, case.lo, case.hi)  # the walls of solids
         across_x = any(abs(m.n[0]) > 1e-12 for m in self.mirrors)
-        self.radius *= 3.0 if across_x else 1.0
         self.gravity = np.asarray(case.gravity, dtype=np.float64)
-        self.bounds = balanced_slab_bounds(case, comm, self.radius)
+        for skin in (self.skin_max + LIST_SKIN, self.skin_max):
+            # the halo radius is the list radius; where the slabs cannot be that wide, the
+            # lists are made within the largest step radius and so made every step
+            self.list_radius = 2.0 * self.h * (1.0 + skin)
+            self.radius = self.list_radius * (3.0 if across_x else 1.0)
+            try:
+                self.bounds = balanced_slab_bounds(case, comm, self.radius)
+                break
+            except TooManyRanks:
+                if skin == self.skin_max:
+                    raise
+                log.info("slabs too narrow for kept neighbour lists: rebuilt every step")
+        self.rebuild_due = True  # make the lists at the next step (and where they lapse)
+        # a solid's ghosts are chosen and weighted by where they are (solids.cell_weight,
+        # the fluid beyond a thin solid), so with solids the lists are made every step
+        self.keep_lists = not case.solids
+        self.pos_built = None  # the owned positions [m] the lists were made at
+        self.moved = 0.0  # the farthest any particle moved since then [m] (global)
+        self.builds = 0  # how many times the lists were made
         self.slabs = Slabs(comm, case.lo[0], case.hi[0], box.periodic(0), self.bounds,
                            self.radius)
         self.set_state(*own_particles(case, self.bounds, self.rank))
@@ -172,6 +194,7 @@ class Simulation:
         self.cls_own = (np.zeros(len(self.ids), np.int8) if cls is None
                         else np.ascontiguousarray(cls, dtype=np.int8))
         self.carry = None if carry is None else np.ascontiguousarray(carry, dtype=np.float64)
+        self.rebuild_due = True  # new rows: the next step makes its lists anew
 
     def restore(self, path: Path):
         """Continue from a snapshot or checkpoint of this case (Outputs.restore)."""
@@ -179,7 +202,16 @@ class Simulation:
 
     # ------------------------------------------------------------------ a step
     def _begin_step(self):
-        """Migrate, then the step's neighbourhood. Collective."""
+        """The step's neighbourhood: the kept lists cut to this step's radius, or, when
+        they no longer cover it, migrate and make them anew. Collective (every rank
+        decides alike: ``moved`` and umax are global)."""
+        # a pair within this step's radius at any of its stages was within
+        # nbr_radius + 2 moved + (nbr_radius - 2h) when the lists were made (each particle
+        # moves at most half this step's skin in it, or the step check stops the run)
+        need = 2.0 * self.nbr_radius - 2.0 * self.h + 2.0 * self.moved
+        if not self.rebuild_due and self.keep_lists and need <= self.nb.radius:
+            self.nb.narrow(self.nbr_radius)
+            return
         cols = [self.pos, self.vel, self.rho, self.mass, self.cls_own]
         if self.carry is not None:  # the integrator's rates travel with their particles
             cols.append(self.carry)
@@ -192,7 +224,23 @@ class Simulation:
         self.set_state(ids, f[:, 0:DIM], f[:, DIM:2 * DIM], f[:, 2 * DIM], f[:, 2 * DIM + 1],
                        f[:, 2 * DIM + 2].astype(np.int8),
                        f[:, c:] if self.carry is not None else None)
-        self.nb.build(ids, self.pos, self.mass, self.nbr_radius)
+        self.nb.build(ids, self.pos, self.mass,
+                      min(self.nbr_radius + 2.0 * self.h * LIST_SKIN, self.list_radius))
+        self.nb.narrow(self.nbr_radius)
+        self.rebuild_due = False
+        self.pos_built = self.pos.copy()
+        self.moved = 0.0
+        self.builds += 1
+
+    def wrapped_pos(self):
+        """The owned positions [m] with each periodic axis wrapped into the box (a copy):
+        between list builds a particle that crossed a periodic side is not yet wrapped
+        (the kept lists index its row), so outputs take these."""
+        pos = self.pos.copy()
+        self.slabs.wrap(pos)
+        if self.case.box.periodic(1):
+            wrap_periodic(pos[:, 1], self.case.lo[1], self.case.box.length(1))
+        return pos
 
     def _classify(self):
         """The scheme's once-per-step loops (free-surface classes, moments) on the first
@@ -264,10 +312,15 @@ class Simulation:
         extra communication; they are kept in ``_requests`` as (checkpoint, signal number).
         """
         sp = np.sqrt(np.einsum("ij,ij->i", self.vel, self.vel)) if len(self.vel) else [0.0]
+        moved = 0.0  # since the lists were made [m]
+        if self.pos_built is not None and len(self.pos) and not self.rebuild_due:
+            d = self.pos - self.pos_built
+            moved = float(np.sqrt(np.einsum("ij,ij->i", d, d).max()))
         out = max_over_ranks(self.comm, [np.max(sp), 0.0 if np.all(np.isfinite(self.rho))
                                          else 1.0, float(self.outputs.checkpoints.wall_due()),
-                                         float(self.stop_signal)])
+                                         float(self.stop_signal), moved])
         self._requests = (bool(out[2]), int(out[3]))
+        self.moved = float(out[4])
         return float(out[0]), bool(out[1])
 
     def step(self):
@@ -379,6 +432,7 @@ class Simulation:
         self.bounds = balanced_bounds(edges, hist, self.size, case.lo[0], case.hi[0],
                                       self.radius)
         self.slabs.bounds = self.bounds
+        self.rebuild_due = True
         log.info("rebalanced slabs at step %d: imbalance was %.2f", self.step_count,
                  imbalance(counts))
         return True
@@ -422,5 +476,5 @@ class Simulation:
 
     def gather(self):
         """Collective: all particles on every rank, sorted by id (tests, small runs)."""
-        return gather_by_id(self.comm, self.ids, pos=self.pos, vel=self.vel, rho=self.rho,
-                            mass=self.mass)
+        return gather_by_id(self.comm, self.ids, pos=self.wrapped_pos(), vel=self.vel,
+                            rho=self.rho, mass=self.mass)

@@ -42,13 +42,20 @@ def _compile_all(schemes_=None) -> None:
 def warm_up(comm, schemes_=None) -> float:
     """Compile the loops of ``schemes_`` (default: default_schemes()), rank 0 first.
     Collective. Returns seconds spent here (about none once they are compiled)."""
+    from pulph.parallel.comm import first_error
+
     t0 = time.perf_counter()
-    if comm.Get_rank() == 0:
-        _compile_all(schemes_)
-    comm.Barrier()
-    if comm.Get_rank() != 0:
-        _compile_all(schemes_)
-    comm.Barrier()
+    for mine in (comm.Get_rank() == 0, comm.Get_rank() != 0):  # rank 0, then the others
+        try:
+            if mine:
+                _compile_all(schemes_)
+            msg = None
+        except Exception as e:  # any failure: every rank must hear of it
+            msg = f"rank {comm.Get_rank()}: {type(e).__name__}: {e}"
+        # in place of a barrier: a rank that failed alone would leave the others waiting
+        verdict = first_error(comm, msg)
+        if verdict is not None:
+            raise RuntimeError(f"compiling the kernels failed ({verdict})")
     dt = time.perf_counter() - t0
     if dt > 1.0:
         log.info("kernels ready in %.1f s (compiled or loaded from cache)", dt)

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
+import os
 import statistics
 import sys
 import time
@@ -22,6 +23,9 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+# no cache: the other checkout's module is loaded under another name, and a cache entry it
+# wrote would be loaded later by that checkout's own pulph and fail there
+os.environ["PULPH_JIT_CACHE"] = "0"
 from study.store import code_commit, merged  # noqa: E402
 
 OUT = ROOT / "study" / "results" / "neighbour_search"

@@ -1,6 +1,7 @@
 """Where a step's time goes: each loop, exchange and piece of glue, on 1 and 2 ranks.
 
     python study/profile.py [--steps 100] [--dx 0.01] [--only ulph-esdt delta-plus-sph]
+        [--ranks 1 2] [--threads 1] [--opt integrator=verlet] [--cfl 0.7]
     python study/profile.py --terms      # ULPH-ESDT's rates loop, term by term
     python study/profile.py --table      # redraw profile.md from profile.json
     mpirun -n R python study/profile.py --worker --scheme S --h-dx H [--dx DX] [--steps N]
@@ -13,6 +14,8 @@ untimed steps after the warm-up, then times ``--steps`` steps. Times are exclusi
 wrapped call's own time without the wrapped calls inside it, so the rows add up to the
 step. "ns/pair" divides a loop's time per call by the pairs in the neighbour lists
 (within 2h plus the skin). An exchange's time includes the wait for the slowest rank.
+``--threads`` sets the Numba threads of each rank (one by default); ``--opt`` passes scheme
+options and ``--cfl`` the CFL number (rows are kept apart by them).
 Not a benchmark of absolute speed (the machine is shared): the shares are what it is for.
 """
 
@@ -295,6 +298,7 @@ def main(argv=None):
     ap.add_argument("--opt", nargs="*", default=[],
                     help="scheme options, e.g. integrator=verlet")
     ap.add_argument("--cfl", type=float, default=None, help="the CFL number (case default)")
+    ap.add_argument("--threads", type=int, default=1, help="Numba threads per rank")
     ap.add_argument("--only", nargs="*", default=list(SCHEMES))
     ap.add_argument("--table", action="store_true", help="redraw the tables from the rows")
     ap.add_argument("--terms", action="store_true",
@@ -314,7 +318,7 @@ def main(argv=None):
         write(json.loads(OUT.with_suffix(".json").read_text()))
         return
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
-               NUMBA_NUM_THREADS="1")
+               NUMBA_NUM_THREADS=str(a.threads))
     new = []
     for scheme in a.only:
         for ranks in a.ranks:
@@ -327,7 +331,8 @@ def main(argv=None):
                                  text=True)
             row = json.loads([ln for ln in res.stdout.splitlines() if ln.startswith("{")][-1])
             row["commit"] = code_commit()
-            row["opt"] = " ".join(a.opt + ([f"cfl={a.cfl:g}"] if a.cfl else []))
+            row["opt"] = " ".join(a.opt + ([f"cfl={a.cfl:g}"] if a.cfl else [])
+                                  + ([f"threads={a.threads}"] if a.threads != 1 else []))
             new.append(row)
             write(merged(OUT, new, lambda r: (r["scheme"], r["ranks"], r["dx"], r["commit"],
                                               r.get("opt", ""))))

@@ -6,7 +6,7 @@ Only owned rows get a list (gather form). Each list is sorted by a global key
 order whatever the decomposition: 1, 2 and 3 ranks then agree to round-off.
 
 The cells are half the search radius wide, so a row's candidates are the 5 x 5 cells
-around its own (2.0 r^2 of area for the circle's 3.1 r^2, against 9 r^2 with cells one
+around its own (6.25 r^2 of area for the circle's 3.1 r^2, against 9 r^2 with cells one
 radius wide), and the positions are copied in cell order so that the candidate loop
 reads memory in order. One distance pass fills each row's slots, sized by its
 candidate count, and a compaction makes the CSR arrays (study/results/neighbour_search.md
@@ -152,3 +152,41 @@ def neighbour_lists(n_own: int, pos: np.ndarray, radius: float, key: np.ndarray)
     index = np.empty(start[-1], np.int64)
     _compact(n_own, slot, start, loose, index)
     return start, index
+
+
+@loop
+def _narrow(n_own, pos, radius, start, index, count, out):
+    """Row i's entries of ``index`` within ``radius``, in order, into out[start[i]:...];
+    their number into count[i]."""
+    r2max = radius * radius
+    for i in prange(n_own):
+        m = start[i]
+        xi = pos[i, 0]
+        yi = pos[i, 1]
+        for k in range(start[i], start[i + 1]):
+            j = index[k]
+            dx = pos[j, 0] - xi
+            dy = pos[j, 1] - yi
+            if dx * dx + dy * dy < r2max:
+                out[m] = j
+                m += 1
+        count[i] = m - start[i]
+
+
+def narrowed_lists(n_own: int, pos: np.ndarray, radius: float, start: np.ndarray,
+                   index: np.ndarray):
+    """The CSR lists (start, index) cut to the pairs within ``radius`` [m] at ``pos``.
+
+    Each row keeps its order (by key). When the lists were made within a larger radius at
+    positions no farther than (that radius - ``radius``) / 2 from ``pos``, the result is
+    what :func:`neighbour_lists` gives at ``pos`` within ``radius`` (Verlet lists:
+    docs/method.md §7).
+    """
+    counts = np.empty(n_own, np.int64)
+    loose = np.empty(len(index), np.int64)
+    _narrow(n_own, pos, radius, start, index, counts, loose)
+    out_start = np.zeros(n_own + 1, np.int64)
+    np.cumsum(counts, out=out_start[1:])
+    out = np.empty(out_start[-1], np.int64)
+    _compact(n_own, start, out_start, loose, out)
+    return out_start, out

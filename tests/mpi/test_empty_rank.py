@@ -19,6 +19,7 @@ def test_dam_break_with_an_empty_slab_steps_and_writes(mpi_tmp_path):
     n = world.size
     bounds = np.linspace(lo, 0.5 * (hi - lo) + lo, n)
     sim.slabs.bounds = np.append(bounds, hi)
+    sim.rebuild_due = True
     sim._begin_step()  # migrate into the new slabs
     counts = sim.slabs.counts(len(sim.ids))
     assert counts[-1] == 0 and counts.sum() == sim.n_total
@@ -37,6 +38,7 @@ def test_rebalance_evens_the_counts_and_keeps_every_particle():
     before = sim.gather()
     r = 2.1 * case.h
     sim.slabs.bounds = np.array([0.0] + [r * (k + 1) for k in range(world.size - 1)] + [2.0])
+    sim.rebuild_due = True  # new bounds: migrate at the next step, as a rebalance does
     sim._begin_step()
     assert sim.maybe_rebalance()
     sim._begin_step()

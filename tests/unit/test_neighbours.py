@@ -4,7 +4,7 @@ import numpy as np
 from mpi4py import MPI
 
 from pulph.case import build_case
-from pulph.neighbours.cells import neighbour_lists
+from pulph.neighbours.cells import narrowed_lists, neighbour_lists
 from pulph.simulation import Simulation
 from tests.support import brute_neighbours
 
@@ -39,6 +39,23 @@ def test_degenerate_boxes_match_brute_force():
                 got = index[start[i]:start[i + 1]]
                 assert sorted(got.tolist()) == brute_neighbours(pos, i, radius)
                 assert np.all(np.diff(key[got]) > 0)
+
+
+def test_lists_narrowed_after_motion_are_a_fresh_search():
+    """Lists made within R_b, the points then moved by less than (R_b - R) / 2 each: cut
+    to R they are what a search at the new points within R gives, pair for pair and in
+    the same order (the Verlet lists of a run, docs/method.md §5.1)."""
+    rng = np.random.default_rng(3)
+    pos = rng.uniform(0, 1, size=(800, 2))
+    key = rng.permutation(800).astype(np.int64)
+    big, r = 0.12, 0.09
+    start, index = neighbour_lists(500, pos, big, key)
+    step = rng.normal(size=pos.shape)
+    step *= (0.499 * (big - r) / np.hypot(*step.T))[:, None]
+    moved = pos + step * rng.uniform(0, 1, size=(800, 1))
+    got = narrowed_lists(500, moved, r, start, index)
+    want = neighbour_lists(500, moved, r, key)
+    assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
 
 
 def periodic_mirrored_reference(pos, length, radius):
