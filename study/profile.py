@@ -322,7 +322,10 @@ def main(argv=None):
     new = []
     for scheme in a.only:
         for ranks in a.ranks:
-            cmd = ["mpirun", "--oversubscribe", "-n", str(ranks), sys.executable, __file__,
+            # Open MPI binds a rank to one core: a threaded rank must not be bound
+            bind = ["--bind-to", "none"] if a.threads > 1 else []
+            cmd = ["mpirun", "--oversubscribe", *bind, "-n", str(ranks), sys.executable,
+                   __file__,
                    "--worker", "--scheme", scheme, "--h-dx", str(SCHEMES[scheme]),
                    "--dx", str(a.dx), "--steps", str(a.steps), "--re", str(a.re),
                    *(["--opt", *a.opt] if a.opt else []),

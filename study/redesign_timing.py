@@ -26,7 +26,7 @@ ROOT = Path(__file__).resolve().parents[1]
 SCENES = {  # the standing wave at dx = H/100, L = 2 m; the tank at its defaults
     "standing wave, inviscid, ULPH-ESDT 1.35dx": [
         "standing_wave", "scheme=ulph-esdt", "h_dx=1.35"],
-    "standing wave, inviscid, ULPH-ESDT 1.35dx, integrator=verlet cfl=0.7": [
+    "standing wave, inviscid, ULPH-ESDT Verlet 0.7, 1.35dx": [
         "standing_wave", "scheme=ulph-esdt", "h_dx=1.35", "cfl=0.7", "+integrator=verlet"],
     "standing wave, Re = 2500, ULPH-ESDT 1.35dx": [
         "standing_wave", "scheme=ulph-esdt", "h_dx=1.35", "re=2500"],
