@@ -102,7 +102,6 @@ class Simulation:
                 if skin == self.skin_max:
                     raise
                 log.info("slabs too narrow for kept neighbour lists: rebuilt every step")
-        self.rebuild_due = True  # make the lists at the next step (and where they lapse)
         # a solid's ghosts are chosen and weighted by where they are (solids.cell_weight,
         # the fluid beyond a thin solid), so with solids the lists are made every step
         self.keep_lists = not case.solids
@@ -216,9 +215,7 @@ class Simulation:
         if self.carry is not None:  # the integrator's rates travel with their particles
             cols.append(self.carry)
         floats = np.column_stack(cols)
-        self.slabs.wrap(floats)
-        if self.case.box.periodic(1):
-            wrap_periodic(floats[:, 1], self.case.lo[1], self.case.box.length(1))
+        self._wrap(floats)
         ids, f = self.slabs.migrate(self.ids, floats)
         c = 2 * DIM + 3
         self.set_state(ids, f[:, 0:DIM], f[:, DIM:2 * DIM], f[:, 2 * DIM], f[:, 2 * DIM + 1],
@@ -232,14 +229,19 @@ class Simulation:
         self.moved = 0.0
         self.builds += 1
 
+    def _wrap(self, cols):
+        """Wrap columns 0 and 1 (x, y [m]) of ``cols`` into the box along each periodic
+        axis, in place."""
+        self.slabs.wrap(cols)
+        if self.case.box.periodic(1):
+            wrap_periodic(cols[:, 1], self.case.lo[1], self.case.box.length(1))
+
     def wrapped_pos(self):
         """The owned positions [m] with each periodic axis wrapped into the box (a copy):
         between list builds a particle that crossed a periodic side is not yet wrapped
         (the kept lists index its row), so outputs take these."""
         pos = self.pos.copy()
-        self.slabs.wrap(pos)
-        if self.case.box.periodic(1):
-            wrap_periodic(pos[:, 1], self.case.lo[1], self.case.box.length(1))
+        self._wrap(pos)
         return pos
 
     def _classify(self):
@@ -313,7 +315,8 @@ class Simulation:
         """
         sp = np.sqrt(np.einsum("ij,ij->i", self.vel, self.vel)) if len(self.vel) else [0.0]
         moved = 0.0  # since the lists were made [m]
-        if self.pos_built is not None and len(self.pos) and not self.rebuild_due:
+        if (self.keep_lists and self.pos_built is not None and len(self.pos)
+                and not self.rebuild_due):
             d = self.pos - self.pos_built
             moved = float(np.sqrt(np.einsum("ij,ij->i", d, d).max()))
         out = max_over_ranks(self.comm, [np.max(sp), 0.0 if np.all(np.isfinite(self.rho))
