@@ -62,7 +62,7 @@ def ulph_moments(n, pos, rho, mass, start, index, h, cls, *, minv, full, mdiag,
     loop = ulph.moments_loop(ulph.MomentTerms(bool(m_prime), m_iso > 0))
     loop(pairs_of(n, start, index, h), particles_of(pos, None, rho, mass), cls,
          float(m_ref), float(m_iso), float(eig_min), float(tr_min),
-         ulph.Matrices(minv, full, mdiag))
+         ulph.Matrices(minv, full, mdiag), ulph.NO_SURFACE)
 
 
 def ulph_prepare(n, pos, vel, rho, mass, start, index, h, *, minv, full, cls, gradrho, du,

@@ -29,7 +29,7 @@ from collections import namedtuple
 
 from pulph.jit import kernel, loop, prange
 from pulph.physics.freesurface import FREE, VICINITY
-from pulph.physics.kernel import f_c2, w_c2
+from pulph.physics.kernel import f_c2_r, w_c2, w_c2_r
 
 K_VISC_2D = 8.0
 
@@ -86,7 +86,8 @@ def loops(terms: Terms):
         pos, rho, mass = st.pos, st.rho, st.mass
         umax, r_shift, n_shift = c.umax, c.r_shift, c.n_shift
         rad2 = 2.0 * h
-        w_dx = w_c2(c.dx0, h)
+        inv_h = 1.0 / h
+        inv_wdx = 1.0 / w_c2(c.dx0, h)
         for i in prange(pairs.n_own):
             bxx = 0.0
             bxy = 0.0
@@ -102,7 +103,7 @@ def loops(terms: Terms):
                 r = math.sqrt(dx * dx + dy * dy)
                 if r >= rad2:
                     continue
-                fv = f_c2(r, h) * mass[j] / rho[j]
+                fv = f_c2_r(r, h, inv_h) * mass[j] / rho[j]
                 if DIFFUSION:
                     bxx += fv * dx * dx
                     bxy += fv * dx * dy
@@ -111,7 +112,7 @@ def loops(terms: Terms):
                     sx += drho * fv * dx
                     sy += drho * fv * dy
                 if SHIFTING:
-                    cc = 1.0 + r_shift * power(w_c2(r, h) / w_dx, n_shift)
+                    cc = 1.0 + r_shift * power(w_c2_r(r, h, inv_h) * inv_wdx, n_shift)
                     shx += cc * fv * dx
                     shy += cc * fv * dy
             if DIFFUSION:
@@ -154,10 +155,13 @@ def loops(terms: Terms):
         pos, vel, rho, mass = st.pos, st.vel, st.rho, st.mass
         c0, rho0, mu = c.c0, c.rho0, c.mu
         rad2 = 2.0 * h
+        inv_h = 1.0 / h
         c2 = c0 * c0
         dcoef = c.delta * h * c0
         for i in prange(pairs.n_own):
             rhoi = rho[i]
+            inv_rhoi = 1.0 / rhoi  # multiplied per pair: a division costs several multiplies
+            kmu_i = K_VISC_2D * mu * inv_rhoi
             pi_ = c2 * (rhoi - rho0)
             uix = vel[i, 0]
             uiy = vel[i, 1]
@@ -174,7 +178,7 @@ def loops(terms: Terms):
                 r = math.sqrt(r2)
                 if r >= rad2 or r2 == 0.0:
                     continue
-                fv = f_c2(r, h) * mass[j] / rho[j]
+                fv = f_c2_r(r, h, inv_h) * mass[j] / rho[j]
                 gx = fv * dx
                 gy = fv * dy
                 ujx = vel[j, 0]
@@ -187,12 +191,12 @@ def loops(terms: Terms):
                         + (gradrho[i, 1] + gradrho[j, 1]) * dy)
                     cont += dcoef * psi * fv
                 # momentum: pressure
-                pp = (pi_ + c2 * (rho[j] - rho0)) / rhoi
+                pp = (pi_ + c2 * (rho[j] - rho0)) * inv_rhoi
                 ax -= pp * gx
                 ay -= pp * gy
                 if VISCOUS:
                     pij = ((ujx - uix) * dx + (ujy - uiy) * dy) / r2
-                    vc = K_VISC_2D * mu / rhoi * pij
+                    vc = kmu_i * pij
                     ax += vc * gx
                     ay += vc * gy
                 if SHIFTING:

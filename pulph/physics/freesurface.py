@@ -37,6 +37,56 @@ def sym2_min_eig(axx, axy, ayy):
     return half_tr - math.sqrt(d * d + axy * axy)
 
 
+@kernel
+def surface_test(i, start, index, pos, h, bxx, bxy, byy, gx, gy, lam, normal, is_free):
+    """Marrone's verdict for row i from its sums B_i = (bxx, bxy, byy) and
+    sum_j grad_i W_ij V_j = (gx, gy) (docs/method.md §4.1): writes lam[i], normal[i]
+    and is_free[i]. start, index : the CSR lists; pos float64[n, 2] [m]; h [m]. Shared by
+    detect_free_surface and loops that make the sums in a pass of their own (ULPH's
+    moments)."""
+    scan2 = 2.0 * h * h  # (sqrt(2) h)^2
+    lm = sym2_min_eig(bxx, bxy, byy)
+    det = bxx * byy - bxy * bxy
+    if abs(det) > 1e-12:
+        nx = -(byy * gx - bxy * gy) / det
+        ny = -(-bxy * gx + bxx * gy) / det
+    else:
+        nx = -gx
+        ny = -gy
+    nn = math.sqrt(nx * nx + ny * ny)
+    if nn > 0.0:
+        nx /= nn
+        ny /= nn
+    lam[i] = lm
+    normal[i, 0] = nx
+    normal[i, 1] = ny
+    if lm <= LAMBDA_FREE:
+        is_free[i] = 1
+        return
+    if lm > LAMBDA_INNER or nn == 0.0:
+        is_free[i] = 0
+        return
+    # scan region: a cone-like umbrella of height h above i along n
+    tx = pos[i, 0] + h * nx
+    ty = pos[i, 1] + h * ny
+    free = 1
+    for k in range(start[i], start[i + 1]):
+        j = index[k]
+        dx = pos[j, 0] - pos[i, 0]
+        dy = pos[j, 1] - pos[i, 1]
+        r2 = dx * dx + dy * dy
+        ex = pos[j, 0] - tx
+        ey = pos[j, 1] - ty
+        if r2 >= scan2:
+            if ex * ex + ey * ey < h * h:
+                free = 0
+                break
+        elif abs(nx * ex + ny * ey) + abs(-ny * ex + nx * ey) < h:
+            free = 0
+            break
+    is_free[i] = free
+
+
 @loop
 def detect_free_surface(pairs, st, lam, normal, is_free):
     """Marrone's two-step test for the owned rows (docs/method.md §4.1).
@@ -51,7 +101,6 @@ def detect_free_surface(pairs, st, lam, normal, is_free):
     start, index, h = pairs.start, pairs.index, pairs.h
     pos, rho, mass = st.pos, st.rho, st.mass
     rad2 = 2.0 * h
-    scan2 = 2.0 * h * h  # (sqrt(2) h)^2
     for i in prange(pairs.n_own):
         bxx = 0.0
         bxy = 0.0
@@ -71,46 +120,7 @@ def detect_free_surface(pairs, st, lam, normal, is_free):
             byy += fv * dy * dy
             gx += fv * dx
             gy += fv * dy
-        lm = sym2_min_eig(bxx, bxy, byy)
-        det = bxx * byy - bxy * bxy
-        if abs(det) > 1e-12:
-            nx = -(byy * gx - bxy * gy) / det
-            ny = -(-bxy * gx + bxx * gy) / det
-        else:
-            nx = -gx
-            ny = -gy
-        nn = math.sqrt(nx * nx + ny * ny)
-        if nn > 0.0:
-            nx /= nn
-            ny /= nn
-        lam[i] = lm
-        normal[i, 0] = nx
-        normal[i, 1] = ny
-        if lm <= LAMBDA_FREE:
-            is_free[i] = 1
-            continue
-        if lm > LAMBDA_INNER or nn == 0.0:
-            is_free[i] = 0
-            continue
-        # scan region: a cone-like umbrella of height h above i along n
-        tx = pos[i, 0] + h * nx
-        ty = pos[i, 1] + h * ny
-        free = 1
-        for k in range(start[i], start[i + 1]):
-            j = index[k]
-            dx = pos[j, 0] - pos[i, 0]
-            dy = pos[j, 1] - pos[i, 1]
-            r2 = dx * dx + dy * dy
-            ex = pos[j, 0] - tx
-            ey = pos[j, 1] - ty
-            if r2 >= scan2:
-                if ex * ex + ey * ey < h * h:
-                    free = 0
-                    break
-            elif abs(nx * ex + ny * ey) + abs(-ny * ex + nx * ey) < h:
-                free = 0
-                break
-        is_free[i] = free
+        surface_test(i, start, index, pos, h, bxx, bxy, byy, gx, gy, lam, normal, is_free)
 
 
 @loop

@@ -5,6 +5,14 @@
 The gradient is written as grad_i W_ij = F(r) r_ji with the non-negative weight
 F(r) = -W'(r)/r = 5 alpha (1 - q/2)^3 / h^2, so grad_i W_ij points from i towards j
 and F stays finite at r = 0.
+
+The pair loops call w_c2_r and f_c2_r, which take 1/h as well and multiply by it where
+w_c2 and f_c2 divide by h: inside a loop h is the same for every pair, so 1/h is made
+once, and a pair pays a multiply for a division (a division costs several multiplies
+here, and the pair loops ran division-bound; study/results/pair_loops.md). The results
+differ from w_c2's at round-off. The free-surface detection keeps f_c2: its normal of a
+row with an almost full support is the direction of a sum that nearly cancels, which
+turns round-off into differences of 1e-7 (docs/results.md, the pair loops).
 """
 
 from __future__ import annotations
@@ -30,6 +38,26 @@ def w_c2(r, h):
 def f_c2(r, h):
     """Gradient weight F(r) = -W'(r)/r [1/m^4]; grad_i W_ij = F(r) (r_j - r_i)."""
     q = r / h
+    if q >= 2.0:
+        return 0.0
+    t = 1.0 - 0.5 * q
+    return 5.0 * ALPHA_2D / (h * h * h * h) * t * t * t
+
+
+@kernel
+def w_c2_r(r, h, inv_h):
+    """W(r, h) [1/m^2] as w_c2, with q = r * inv_h (inv_h = 1/h [1/m])."""
+    q = r * inv_h
+    if q >= 2.0:
+        return 0.0
+    t = 1.0 - 0.5 * q
+    return ALPHA_2D / (h * h) * t * t * t * t * (2.0 * q + 1.0)
+
+
+@kernel
+def f_c2_r(r, h, inv_h):
+    """F(r) [1/m^4] as f_c2, with q = r * inv_h (inv_h = 1/h [1/m])."""
+    q = r * inv_h
     if q >= 2.0:
         return 0.0
     t = 1.0 - 0.5 * q

@@ -49,8 +49,8 @@ import numpy as np
 
 from pulph.jit import kernel, loop, prange
 from pulph.physics.deltaplus import K_VISC_2D, limit
-from pulph.physics.freesurface import FREE, INNER, VICINITY
-from pulph.physics.kernel import w_c2
+from pulph.physics.freesurface import FREE, INNER, VICINITY, surface_test
+from pulph.physics.kernel import f_c2, w_c2, w_c2_r
 
 M_FLOOR = 1e-3  # splashed-particle guard: diagonal entries >= M_FLOOR * M_ref
 
@@ -99,8 +99,14 @@ def clamp_eigenvalues(axx, axy, ayy, lam_min):
 # operator matrices of the owned rows: minv = A_i (the operator matrix of Eq. 4, with M'
 # near the surface when m_prime), minv_full = the full M_i^-1, mdiag = (M_xx + M_yy)/2 [m^2]
 Matrices = namedtuple("Matrices", "minv minv_full mdiag")
-# m_prime : Eq. 5's diagonal M' on free-surface and vicinity rows; iso : m_iso > 0
-MomentTerms = namedtuple("MomentTerms", "m_prime iso")
+# m_prime : Eq. 5's diagonal M' on free-surface and vicinity rows; iso : m_iso > 0;
+# detect : the free-surface detection's sums in the same pass (needs m_prime off: M' reads
+# the classes the detection leads to)
+MomentTerms = namedtuple("MomentTerms", "m_prime iso detect", defaults=(False,))
+# the detection's outputs (freesurface.detect_free_surface): lam float64[n],
+# normal float64[n, 2], is_free int8[n]
+SurfaceOut = namedtuple("SurfaceOut", "lam normal is_free")
+NO_SURFACE = SurfaceOut(np.zeros(1), np.zeros((1, 2)), np.zeros(1, np.int8))  # unused
 
 
 @functools.cache
@@ -108,9 +114,12 @@ def moments_loop(terms: MomentTerms):
     """The moments loop compiled for ``terms``."""
     M_PRIME = bool(terms.m_prime)
     ISO = bool(terms.iso)
+    DETECT = bool(terms.detect)
+    if DETECT and M_PRIME:
+        raise ValueError("M' reads the classes: the detection cannot share its pass")
 
     @loop
-    def moments(pairs, st, cls, m_ref, m_iso, eig_min, tr_min, out):
+    def moments(pairs, st, cls, m_ref, m_iso, eig_min, tr_min, out, surf):
         """M_i^-1 (M'_i^-1 for free-surface and vicinity rows with m_prime), the operator
         matrix A_i and the mean diagonal of M_i (docs/method.md §2.2, §2.3).
 
@@ -130,16 +139,25 @@ def moments_loop(terms: MomentTerms):
         scalar (CSPM-like) correction, central but not exact for linear fields. Both the
         pressure gradient and the divergence use A, so the pair stays energy-conjugate.
         out : Matrices, float64[n, 3], float64[n, 3], float64[n] written on owned rows.
+        surf : SurfaceOut, written on owned rows with ``detect`` (Marrone's test of
+        freesurface.detect_free_surface from the same pairs: B_i and sum grad W V, and
+        bitwise its result); not touched without.
         """
         start, index, h = pairs.start, pairs.index, pairs.h
         pos, rho, mass = st.pos, st.rho, st.mass
         minv, minv_full, mdiag = out.minv, out.minv_full, out.mdiag
         rad2 = 2.0 * h
+        inv_h = 1.0 / h
         floor = M_FLOOR * m_ref
         for i in prange(pairs.n_own):
             mxx = 0.0
             mxy = 0.0
             myy = 0.0
+            bxx = 0.0
+            bxy = 0.0
+            byy = 0.0
+            gx = 0.0
+            gy = 0.0
             for k in range(start[i], start[i + 1]):
                 j = index[k]
                 dx = pos[j, 0] - pos[i, 0]
@@ -147,10 +165,20 @@ def moments_loop(terms: MomentTerms):
                 r = math.sqrt(dx * dx + dy * dy)
                 if r >= rad2:
                     continue
-                wv = w_c2(r, h) * mass[j] / rho[j]
+                wv = w_c2_r(r, h, inv_h) * mass[j] / rho[j]
                 mxx += wv * dx * dx
                 mxy += wv * dx * dy
                 myy += wv * dy * dy
+                if DETECT:  # the detection's sums, as detect_free_surface makes them
+                    fv = f_c2(r, h) * mass[j] / rho[j]
+                    bxx += fv * dx * dx
+                    bxy += fv * dx * dy
+                    byy += fv * dy * dy
+                    gx += fv * dx
+                    gy += fv * dy
+            if DETECT:
+                surface_test(i, start, index, pos, h, bxx, bxy, byy, gx, gy, surf.lam,
+                             surf.normal, surf.is_free)
             if eig_min > 0.0:
                 mxx, mxy, myy = clamp_eigenvalues(mxx, mxy, myy, eig_min * m_ref)
             if tr_min > 0.0:  # a support with too few neighbours all round: scale M up
@@ -204,6 +232,7 @@ def smooth_blend(pairs, st, m_iso, floor, mats):
     pos, rho, mass = st.pos, st.rho, st.mass
     minv, full = mats.minv, mats.minv_full
     rad2 = 2.0 * h
+    inv_h = 1.0 / h
     w0 = w_c2(0.0, h)
     m = np.empty_like(full)  # M of every row, inverted once rather than once per pair
     for j in prange(full.shape[0]):
@@ -221,7 +250,7 @@ def smooth_blend(pairs, st, m_iso, floor, mats):
             r = math.sqrt(dx * dx + dy * dy)
             if r >= rad2:
                 continue
-            wv = w_c2(r, h) * mass[j] / rho[j]
+            wv = w_c2_r(r, h, inv_h) * mass[j] / rho[j]
             sw += wv
             sxx += wv * m[j, 0]
             sxy += wv * m[j, 1]
@@ -287,7 +316,7 @@ def chi_table(h, dx0, r_shift, n_shift, size=CHI_TABLE):
 @kernel
 def chi_lookup(tab, r, h):
     """Linear interpolation of chi_table at r < 2h."""
-    x = r / h * (0.5 * (tab.shape[0] - 2))
+    x = r * (1.0 / h) * (0.5 * (tab.shape[0] - 2))  # 1/h: made once per loop
     k = int(x)
     f = x - k
     return tab[k] + f * (tab[k + 1] - tab[k])
@@ -334,6 +363,7 @@ def prepare_loop(terms: PrepareTerms):
         gradrho, du, gradu = out.gradrho, out.du, out.gradu
         umax = c.umax
         rad2 = 2.0 * h
+        inv_h = 1.0 / h
         for i in prange(pairs.n_own):
             axx = minv[i, 0]
             axy = minv[i, 1]
@@ -363,7 +393,7 @@ def prepare_loop(terms: PrepareTerms):
                 r = math.sqrt(dx * dx + dy * dy)
                 if r >= rad2:
                     continue
-                w = w_c2(r, h)
+                w = w_c2_r(r, h, inv_h)
                 wv = w * mass[j] / rho[j]
                 if GRADRHO:
                     drho = rho[j] - rho[i]
@@ -426,9 +456,10 @@ def volume_limiter(f_ij, a_i, a_j, bound):
         give = a_i
     hi = bound
     lo = 1.0 / bound
-    # linear ramps over the last third of each band: 1 inside, 0 at the bound
-    fr = min(1.0, max(0.0, (hi - recv) / (hi - 1.0) * 3.0))
-    fg = min(1.0, max(0.0, (give - lo) / (1.0 - lo) * 3.0))
+    # linear ramps over the last third of each band: 1 inside, 0 at the bound (the
+    # slopes are the same for every pair, so a loop computes them once)
+    fr = min(1.0, max(0.0, (hi - recv) * (3.0 / (hi - 1.0))))
+    fg = min(1.0, max(0.0, (give - lo) * (3.0 / (1.0 - lo))))
     return fr * fg
 
 
@@ -507,6 +538,7 @@ def rates_loop(terms: RatesTerms):
         vol_bound = c.vol_bound
         inv_v0 = 1.0 / c.v0
         rad2 = 2.0 * h
+        inv_h = 1.0 / h
         c2 = c0 * c0
         dcoef = c.delta * h * c0
         ucoef = c.delta_u * h * c0
@@ -515,6 +547,8 @@ def rates_loop(terms: RatesTerms):
             rhoi = rho[i]
             pi_ = c2 * (rhoi - rho0)
             vol_i = mass[i] / rhoi * inv_v0  # row i's volume over dx0^2 (volume_limiter)
+            inv_rhoi = 1.0 / rhoi  # multiplied per pair: a division costs several multiplies
+            kmu_i = K_VISC_2D * mu * inv_rhoi
             uix = vel[i, 0]
             uiy = vel[i, 1]
             dix = du[i, 0]
@@ -544,7 +578,9 @@ def rates_loop(terms: RatesTerms):
                 r = math.sqrt(r2)
                 if r >= rad2 or r2 == 0.0:
                     continue
-                wv = w_c2(r, h) * mass[j] / rho[j]
+                inv_r2 = 1.0 / r2
+                vol_j = mass[j] / rho[j]
+                wv = w_c2_r(r, h, inv_h) * vol_j
                 ujx = vel[j, 0]
                 ujy = vel[j, 1]
                 # divergences with A_i (Eq. 4 and text below Eq. 9)
@@ -558,13 +594,13 @@ def rates_loop(terms: RatesTerms):
                           + pj * (pmat[j, 0] * dx + pmat[j, 1] * dy))
                     py = (pi_ * (pmat[i, 1] * dx + pmat[i, 2] * dy)
                           + pj * (pmat[j, 1] * dx + pmat[j, 2] * dy))
-                    ax -= wv * px / rhoi
-                    ay -= wv * py / rhoi
+                    ax -= wv * px * inv_rhoi
+                    ay -= wv * py * inv_rhoi
                 # pair-matrix weight g = W Mbar r V (ESDT)
                 bxx, bxy, byy = pair_matrix(minv, i, j, ESDT)
                 gx = wv * (bxx * dx + bxy * dy)
                 gy = wv * (bxy * dx + byy * dy)
-                wphi = (dx * gx + dy * gy) / r2
+                wphi = (dx * gx + dy * gy) * inv_r2
                 if DIFFUSION:
                     psi = 2.0 * (rho[j] - rhoi) - (
                         (gradrho[i, 0] + gradrho[j, 0]) * dx
@@ -578,9 +614,9 @@ def rates_loop(terms: RatesTerms):
                     ax += ucoef * qx * wphi
                     ay += ucoef * qy * wphi
                 if VISC_MC:
-                    pij = ((ujx - uix) * dx + (ujy - uiy) * dy) / r2
-                    ax += K_VISC_2D * mu / rhoi * pij * gx
-                    ay += K_VISC_2D * mu / rhoi * pij * gy
+                    pij = ((ujx - uix) * dx + (ujy - uiy) * dy) * inv_r2
+                    ax += kmu_i * pij * gx
+                    ay += kmu_i * pij * gy
                 if VISC_LAP:
                     lap_x += wv * (ujx - uix)
                     lap_y += wv * (ujy - uiy)
@@ -604,7 +640,7 @@ def rates_loop(terms: RatesTerms):
                         fij = (rho_src[j] * (djx * gx + djy * gy)
                                + rho_src[i] * (dix * gx + diy * gy))
                         if vol_bound > 0.0:
-                            fij *= volume_limiter(fij, vol_i, mass[j] / rho[j] * inv_v0,
+                            fij *= volume_limiter(fij, vol_i, vol_j * inv_v0,
                                                   vol_bound)
                         mflux += fij
             if VISC_LAP:

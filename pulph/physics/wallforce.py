@@ -132,19 +132,27 @@ def pair_repulsion(pairs, st, wall_r0, contact, omega2, acc):
     """
     start, index = pairs.start, pairs.index
     pos, rho, mass = st.pos, st.rho, st.mass
+    # the sizes once per row, and the range tested on r^2: nearly every pair is out of
+    # range, and it then costs no square root (it cost two)
+    size = np.empty(len(rho))
+    for j in prange(len(rho)):
+        size[j] = math.sqrt(mass[j] / rho[j])
     for i in prange(pairs.n_own):
         ax = 0.0
         ay = 0.0
-        si = math.sqrt(mass[i] / rho[i])
+        si = size[i]
         for k in range(start[i], start[i + 1]):
             j = index[k]
             if j == i or wall_r0[j] > 0.0:
                 continue
             dx = pos[i, 0] - pos[j, 0]
             dy = pos[i, 1] - pos[j, 1]
-            r = math.sqrt(dx * dx + dy * dy)
-            r_c = 0.5 * contact * (si + math.sqrt(mass[j] / rho[j]))
-            if r >= r_c or r == 0.0:
+            r2 = dx * dx + dy * dy
+            r_c = 0.5 * contact * (si + size[j])
+            if r2 >= r_c * r_c or r2 == 0.0:
+                continue
+            r = math.sqrt(r2)
+            if r >= r_c:  # r^2 < r_c^2 can round to r = r_c
                 continue
             f = omega2 * (r_c - r) / r * 2.0 * mass[j] / (mass[i] + mass[j])
             ax += f * dx

@@ -91,8 +91,12 @@ class UlphEsdt(Scheme):
         self.evolves_mass = o.mass_flux and o.shifting
         self.chi_tab = ulph.chi_table(s.h, s.dx, o.shift_r, o.shift_n)
         self.smooth_ref = o.m_iso > 0 and o.m_iso_ref != "iso"
+        # the detection's sums in the moments' pass over the pairs, unless M' needs the
+        # classes that the detection leads to
+        self.fused_detect = s.free_surface and not o.m_prime
         self.moments_loop = ulph.moments_loop(
-            ulph.MomentTerms(o.m_prime, o.m_iso > 0 and not self.smooth_ref))
+            ulph.MomentTerms(o.m_prime, o.m_iso > 0 and not self.smooth_ref,
+                             self.fused_detect))
         self.pterms = ulph.PrepareTerms(esdt=self.esdt, gradrho=o.delta > 0,
                                         gradu=o.delta_u > 0, shifting=o.shifting,
                                         vicinity_chi=o.vicinity_shift == "chi")
@@ -135,29 +139,49 @@ class UlphEsdt(Scheme):
             out.append(Field("rho_src", fill=1.0, doc="density of the row's particle"))
         return out
 
+    def surface_plan(self):
+        """The free-surface detection, in the moments' pass when it can be
+        (``fused_detect``): both sum over the same pairs of the same state."""
+        if not self.fused_detect:
+            return super().surface_plan()
+        _, *rest = super().surface_plan()
+        return [Loop("detect+moments", "free-surface detection, " + self._moments_what(),
+                     self._moments), *rest]
+
+    def _moments_what(self):
+        o = self.options
+        what = "M^-1" + (", M' near the surface" if o.m_prime else "")
+        return what + (f", isotropic blend {o.m_iso:g}"
+                       if o.m_iso > 0 and not self.smooth_ref else "")
+
     def step_plan(self):
+        """Once per step, after the classes: M (unless the detection's pass made it), the
+        blend, then one exchange of what the stages read from neighbours (the operator
+        matrices and the classes), then the ESDT rows."""
         o, fs = self.options, self.scene.free_surface
         plan = []
+        if not self.fused_detect:  # reads only its own rows' classes (M')
+            plan.append(Loop("moments", self._moments_what(), self._moments))
         # the ESDT rows of Eq. 6 and the velocity diffusion's pair skip read the
-        # neighbours' classes
-        if fs and (o.shifting or o.delta_u > 0):
-            plan.append(Exchange((("cls", "copy"),), "ESDT rows and the velocity "
-                                 "diffusion's skip read the neighbours' classes"))
+        # neighbours' classes: they travel with the first matrix exchange
+        cls = (("cls", "copy"),) if fs and (o.shifting or o.delta_u > 0) else ()
+        if self.smooth_ref:
+            plan += [Exchange((("minv_full", "matrix"), *cls), "the blend reads the "
+                              "neighbours' M" + (", the ESDT rows their classes" if cls
+                                                 else "")),
+                     Loop("smooth_blend", f"blend {o.m_iso:g} toward the neighbours' mean M",
+                          self._smooth_blend)]
+            cls = ()
+        full = ((("minv_full", "matrix"),) if self.rterms.grad_full and not self.smooth_ref
+                else ())
+        plan.append(Exchange((("minv", "matrix"), *full, *cls),
+                             "the pressure gradient and the pair matrix read the neighbours' "
+                             "A" + (" and full M^-1" if full else "")
+                             + (", the ESDT rows and the velocity diffusion's skip their "
+                                "classes" if cls else "")))
         if fs and o.shifting:
             plan.append(Loop("esdt_rows", "rows of the ESDT branch of Eq. 6",
                              self._esdt_rows))
-        what = "M^-1" + (", M' near the surface" if o.m_prime else "")
-        what += f", isotropic blend {o.m_iso:g}" if o.m_iso > 0 and not self.smooth_ref else ""
-        plan.append(Loop("moments", what, self._moments))
-        if self.smooth_ref:
-            plan += [Exchange((("minv_full", "matrix"),), "the blend reads the neighbours' M"),
-                     Loop("smooth_blend", f"blend {o.m_iso:g} toward the neighbours' mean M",
-                          self._smooth_blend)]
-        plan.append(Exchange((("minv", "matrix"),), "the pressure gradient and the pair "
-                             "matrix read the neighbours' A"))
-        if self.rterms.grad_full and not self.smooth_ref:
-            plan.append(Exchange((("minv_full", "matrix"),), "the pressure gradient reads "
-                                 "the neighbours' full M^-1"))
         return plan
 
     def stage_plan(self, part="all"):
@@ -209,7 +233,9 @@ class UlphEsdt(Scheme):
         self.moments_loop(nb.pairs, loc.particles(), loc.cls, 5.0 / 18.0 * self.scene.h ** 2,
                           float(self.options.m_iso), float(self.options.m_eig_min),
                           float(self.options.m_tr_min),
-                          self._matrices(loc))
+                          self._matrices(loc),
+                          ulph.SurfaceOut(loc.lam, loc.normal, loc.is_free)
+                          if self.fused_detect else ulph.NO_SURFACE)
 
     def _smooth_blend(self, nb):
         loc = nb.loc

@@ -1,0 +1,243 @@
+"""Each pair loop alone: this checkout's against another checkout's, ns per listed pair.
+
+    python study/pair_loops.py [--before /path/to/other/checkout] [--repeats 21]
+
+Takes the arguments each loop gets in the fourth step of the standing wave at dx = H/100
+(L = 2 m, 20 088 particles, Re = 2500, one rank, RK4's first stage): ULPH-ESDT at
+h = 1.35dx (moments, prepare, rates) and δ⁺-SPH at h = 2dx (prepare, rates), both with
+the free-surface detection and the contact spring. Every loop is compiled serially (one
+thread, no cache: the other checkout's physics modules are loaded under other names,
+and a cache entry they wrote would be loaded later by that checkout's own pulph and fail
+there), and the calls alternate between the two checkouts so that machine load hits both
+alike. Reported: the median ms per call, ns per listed pair, the ratio this / before, and
+the largest difference of their outputs relative to the output's largest magnitude (0
+where the arithmetic is the same). Results in study/results/pair_loops.{json,md}.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import shutil
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+os.environ["PULPH_JIT_CACHE"] = "0"  # see the docstring
+from study.store import code_commit, merged  # noqa: E402
+
+OUT = ROOT / "study" / "results" / "pair_loops"
+MODULES = ("kernel", "deltaplus", "freesurface", "ulph", "wallforce")
+
+
+def other_physics(checkout: Path):
+    """{module name: module} of another checkout's pulph/physics loops, importing each
+    other (not this checkout's) and this checkout's pulph.jit and groups."""
+    tmp = Path(tempfile.mkdtemp(prefix="pulph_before_"))
+    pkg = tmp / "before_physics"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    for m in MODULES:
+        src = (checkout / "pulph" / "physics" / f"{m}.py").read_text()
+        for other in MODULES:
+            src = src.replace(f"from pulph.physics.{other} import",
+                              f"from before_physics.{other} import")
+        (pkg / f"{m}.py").write_text(src)
+    sys.path.insert(0, str(tmp))
+    try:
+        return {m: importlib.import_module(f"before_physics.{m}") for m in MODULES}
+    finally:
+        sys.path.remove(str(tmp))
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def captured(scheme: str, h_dx: float):
+    """({loop name: (the run's loop, its arguments)} from the fourth step of the wave,
+    the run's scheme)."""
+    from mpi4py import MPI
+
+    from pulph import simulation as simmod
+    from pulph.case import build_case
+    from pulph.simulation import Simulation
+
+    case = build_case("standing_wave", ["dx=0.01", "re=2500", f"scheme={scheme}",
+                                        f"h_dx={h_dx:g}", "snapshots=0"], [])
+    sim = Simulation(case, MPI.COMM_SELF, None)
+    for _ in range(3):
+        sim.step()
+    got, sch = {}, sim.scheme
+
+    def wrap(holder, attr, name, key=None):
+        inner = holder[key] if key is not None else getattr(holder, attr)
+
+        def keep(*args):
+            got.setdefault(name, (inner, [_copy(a) for a in args]))
+            return inner(*args)
+
+        if key is not None:
+            holder[key] = keep
+        else:
+            setattr(holder, attr, keep)
+        return inner
+
+    from pulph.physics import freesurface
+    detect = wrap(freesurface, "detect_free_surface", "detect")
+    spring = wrap(simmod, "pair_repulsion", "contact spring")
+    if scheme == "delta-plus-sph":
+        wrap(sch, "prepare_loop", "prepare")
+        wrap(sch, "rates_loop", "rates")
+    else:
+        moments = wrap(sch, "moments_loop", "moments")
+        wrap(sch.prepare_loops, None, "prepare", "all")
+        wrap(sch.rates_loops, None, "rates", "all")
+    try:
+        sim.step()
+    finally:
+        freesurface.detect_free_surface, simmod.pair_repulsion = detect, spring
+        if scheme != "delta-plus-sph":
+            sch.moments_loop = moments
+    return got, sch
+
+
+def _copy(a):
+    """A copy of a loop argument (arrays inside namedtuples too), so that the calls of
+    the study do not share outputs with the run or with each other."""
+    import numpy as np
+
+    if isinstance(a, np.ndarray):
+        return a.copy()
+    if isinstance(a, tuple) and hasattr(a, "_fields"):
+        return type(a)(*[_copy(v) for v in a])
+    return a
+
+
+def _arrays(a):
+    """The arrays of an argument, in order (namedtuples opened)."""
+    import numpy as np
+
+    if isinstance(a, np.ndarray):
+        return [a]
+    if isinstance(a, tuple) and hasattr(a, "_fields"):
+        return [x for v in a for x in _arrays(v)]
+    return []
+
+
+def before_loop(mods, scheme: str, name: str, sch):
+    """The other checkout's version of loop ``name``: the variant ``sch`` (the run's
+    scheme) compiles."""
+    if name == "detect":
+        return mods["freesurface"].detect_free_surface
+    if name == "contact spring":
+        return mods["wallforce"].pair_repulsion
+    if scheme == "delta-plus-sph":
+        pre, rat = mods["deltaplus"].loops(sch.terms)
+        return pre if name == "prepare" else rat
+    if name == "moments":
+        o = sch.options
+        return mods["ulph"].moments_loop(
+            mods["ulph"].MomentTerms(o.m_prime, o.m_iso > 0 and not sch.smooth_ref))
+    if name == "prepare":
+        return mods["ulph"].prepare_loop(sch.pterms)
+    return mods["ulph"].rates_loop(sch.rterms)
+
+
+def main(argv=None):
+    import numba
+    import numpy as np
+
+    from pulph.jit import set_threads
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--before", type=Path, default=None)
+    ap.add_argument("--repeats", type=int, default=21)
+    a = ap.parse_args(argv)
+    set_threads(1)
+    mods = other_physics(a.before) if a.before is not None else None
+    rows = []
+    for scheme, h_dx in (("ulph-esdt", 1.35), ("delta-plus-sph", 2.0)):
+        got, sch = captured(scheme, h_dx)
+        for name, (loop, args) in got.items():
+            fns = {"this": numba.njit(fastmath=False, nogil=True)(loop.py_func)}
+            if mods is not None:
+                other = before_loop(mods, scheme, name, sch)
+                fns["before"] = numba.njit(fastmath=False, nogil=True)(other.py_func)
+            argsets = {k: [_copy(x) for x in args] for k in fns}
+            for k, f in fns.items():
+                f(*argsets[k])
+            n_pairs = int(args[0].start[-1])
+            diff = 0.0
+            if "before" in fns:
+                this_arrays = [x for v in argsets["this"] for x in _arrays(v)]
+                before_arrays = [x for v in argsets["before"] for x in _arrays(v)]
+                for x, y in zip(this_arrays, before_arrays, strict=True):
+                    if x.dtype.kind == "f":
+                        fin = np.isfinite(y)
+                        if fin.any():
+                            scale = float(np.abs(y[fin]).max()) or 1.0
+                            diff = max(diff, float(np.abs(x[fin] - y[fin]).max()) / scale)
+            times = {k: [] for k in fns}
+            for _ in range(a.repeats):
+                for k, f in fns.items():
+                    t0 = time.perf_counter()
+                    f(*argsets[k])
+                    times[k].append(time.perf_counter() - t0)
+            med = {k: statistics.median(v) for k, v in times.items()}
+            row = {"scheme": scheme, "h_dx": h_dx, "loop": name, "pairs": n_pairs,
+                   "ms": 1e3 * med["this"], "ns_per_pair": 1e9 * med["this"] / n_pairs,
+                   "before": str(a.before) if a.before else None,
+                   "before_ms": 1e3 * med["before"] if "before" in med else None,
+                   "ratio": med["this"] / med["before"] if "before" in med else None,
+                   "rel_diff": diff if "before" in med else None,
+                   "before_commit": _commit_of(a.before) if a.before else None,
+                   "commit": code_commit(), "repeats": a.repeats}
+            rows.append(row)
+            print(_line(row), flush=True)
+    write(merged(OUT, rows, key=lambda r: (r["scheme"], r["loop"], r["commit"],
+                                          r.get("before_commit"))))
+
+
+def _commit_of(checkout: Path) -> str:
+    import subprocess
+
+    return subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=checkout,
+                          capture_output=True, text=True).stdout.strip()
+
+
+def _line(r) -> str:
+    s = (f"{r['scheme']:15s} {r['loop']:15s} {r['ms']:7.2f} ms  "
+         f"{r['ns_per_pair']:5.1f} ns/pair")
+    if r["ratio"] is not None:
+        s += (f"  before {r['before_ms']:7.2f} ms  ratio {r['ratio']:.3f}  "
+              f"rel. diff {r['rel_diff']:.1e}")
+    return s
+
+
+def write(rows) -> None:
+    import json
+
+    OUT.with_suffix(".json").write_text(json.dumps(rows, indent=1))
+    lines = ["# The pair loops alone (`python study/pair_loops.py --before DIR`)", "",
+             "Standing wave dx = H/100, 20 088 particles, one rank, one thread, the "
+             "arguments of the fourth step's first stage; median of the interleaved calls. "
+             "rel. diff: the largest difference of the two checkouts' outputs over the "
+             "output's largest magnitude.", "",
+             "| scheme | loop | listed pairs | ms/call | ns/pair | before | before ms | "
+             "this/before | rel. diff | commit |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        b = r.get("before_commit") or ""
+        lines.append(
+            f"| {r['scheme']} | {r['loop']} | {r['pairs']} | {r['ms']:.2f} | "
+            f"{r['ns_per_pair']:.1f} | {b} | "
+            + (f"{r['before_ms']:.2f} | {r['ratio']:.3f} | {r['rel_diff']:.1e}"
+               if r["ratio"] is not None else " | | ")
+            + f" | {r['commit']} |")
+    OUT.with_suffix(".md").write_text("\n".join(lines) + "\n")
+
+
+if __name__ == "__main__":
+    main()
