@@ -92,7 +92,8 @@ def captured(scheme: str, h_dx: float):
         wrap(sch, "prepare_loop", "prepare")
         wrap(sch, "rates_loop", "rates")
     else:
-        moments = wrap(sch, "moments_loop", "moments")
+        moments = wrap(sch, "moments_loop",
+                       "detect+moments" if sch.fused_detect else "moments")
         wrap(sch.prepare_loops, None, "prepare", "all")
         wrap(sch.rates_loops, None, "rates", "all")
     try:
@@ -139,11 +140,40 @@ def before_loop(mods, scheme: str, name: str, sch):
         return pre if name == "prepare" else rat
     if name == "moments":
         o = sch.options
-        return mods["ulph"].moments_loop(
-            mods["ulph"].MomentTerms(o.m_prime, o.m_iso > 0 and not sch.smooth_ref))
+        return mods["ulph"].moments_loop(mods["ulph"].MomentTerms(
+            o.m_prime, o.m_iso > 0 and not sch.smooth_ref, sch.fused_detect))
     if name == "prepare":
         return mods["ulph"].prepare_loop(sch.pterms)
     return mods["ulph"].rates_loop(sch.rterms)
+
+
+def _before_call(mods, scheme, name, sch, args):
+    """A call of the other checkout's loop on ``args`` (serial compiles). ULPH-ESDT's
+    moments loop with the detection's sums in it ("detect+moments") is timed against the
+    other checkout's two loops, the moments and then the detection, when that checkout
+    makes them apart (its moments loop takes no SurfaceOut)."""
+    import numba
+
+    def serial(fn):
+        return numba.njit(fastmath=False, nogil=True)(fn.py_func)
+
+    if name == "detect+moments":
+        old_ulph = mods["ulph"]
+        if not hasattr(old_ulph, "SurfaceOut"):
+            o = sch.options
+            mom = serial(old_ulph.moments_loop(old_ulph.MomentTerms(
+                o.m_prime, o.m_iso > 0 and not sch.smooth_ref)))
+            det = serial(mods["freesurface"].detect_free_surface)
+            pairs, st, surf = args[0], args[1], args[-1]
+
+            def both():
+                mom(*args[:-1])
+                det(pairs, st, surf.lam, surf.normal, surf.is_free)
+
+            return both
+        name = "moments"
+    f = serial(before_loop(mods, scheme, name, sch))
+    return lambda: f(*args)
 
 
 def main(argv=None):
@@ -162,13 +192,14 @@ def main(argv=None):
     for scheme, h_dx in (("ulph-esdt", 1.35), ("delta-plus-sph", 2.0)):
         got, sch = captured(scheme, h_dx)
         for name, (loop, args) in got.items():
-            fns = {"this": numba.njit(fastmath=False, nogil=True)(loop.py_func)}
+            this = numba.njit(fastmath=False, nogil=True)(loop.py_func)
+            argsets = {"this": [_copy(x) for x in args]}
+            fns = {"this": lambda f=this, a=argsets["this"]: f(*a)}
             if mods is not None:
-                other = before_loop(mods, scheme, name, sch)
-                fns["before"] = numba.njit(fastmath=False, nogil=True)(other.py_func)
-            argsets = {k: [_copy(x) for x in args] for k in fns}
-            for k, f in fns.items():
-                f(*argsets[k])
+                argsets["before"] = b = [_copy(x) for x in args]
+                fns["before"] = _before_call(mods, scheme, name, sch, b)
+            for f in fns.values():
+                f()
             n_pairs = int(args[0].start[-1])
             diff = 0.0
             if "before" in fns:
@@ -184,7 +215,7 @@ def main(argv=None):
             for _ in range(a.repeats):
                 for k, f in fns.items():
                     t0 = time.perf_counter()
-                    f(*argsets[k])
+                    f()
                     times[k].append(time.perf_counter() - t0)
             med = {k: statistics.median(v) for k, v in times.items()}
             row = {"scheme": scheme, "h_dx": h_dx, "loop": name, "pairs": n_pairs,
