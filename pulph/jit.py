@@ -6,6 +6,9 @@ Environment switches (read once, at import):
     do not cache compiled kernels on disk (default: cache; point
     ``NUMBA_CACHE_DIR`` at node-local storage on a cluster).
 
+``PULPH_JIT_PARALLEL=0``
+    compile loops without threading; ``prange`` then behaves as ``range``.
+
 The cache lives in ``pulph-<key>`` under ``NUMBA_CACHE_DIR`` (default: pulph's own
 ``__pycache__``, or ``~/.cache/pulph`` where that is not writable), with ``key`` a digest
 of every pulph module that holds compiled code. Numba checks a cached function against
@@ -13,8 +16,6 @@ its own file only: a loop whose file is unchanged would load its cached machine 
 with the old versions of the kernels it calls from other files inlined in it (a change
 of the kernel module alone left the free-surface detection on the old kernel). A new key
 starts an empty cache whenever any of those modules changes.
-``PULPH_JIT_PARALLEL=0``
-    compile loops without threading; ``prange`` then behaves as ``range``.
 
 Kernels are compiled with ``fastmath=False`` so that results do not depend on
 the vectoriser's reassociation, which keeps 1-, 2- and 3-rank runs comparable.

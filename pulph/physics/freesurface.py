@@ -38,6 +38,14 @@ def sym2_min_eig(axx, axy, ayy):
 
 
 @kernel
+def surface_pair(bxx, bxy, byy, gx, gy, fv, dx, dy):
+    """The sums of Marrone's test with one more pair: B += F V r (x) r and
+    sum grad W V += F V r, for fv = F(r) V_j and r = (dx, dy) = r_j - r_i."""
+    return (bxx + fv * dx * dx, bxy + fv * dx * dy, byy + fv * dy * dy, gx + fv * dx,
+            gy + fv * dy)
+
+
+@kernel
 def surface_test(i, start, index, pos, h, bxx, bxy, byy, gx, gy, lam, normal, is_free):
     """Marrone's verdict for row i from its sums B_i = (bxx, bxy, byy) and
     sum_j grad_i W_ij V_j = (gx, gy) (docs/method.md §4.1): writes lam[i], normal[i]
@@ -114,12 +122,8 @@ def detect_free_surface(pairs, st, lam, normal, is_free):
             r = math.sqrt(dx * dx + dy * dy)
             if r >= rad2:
                 continue
-            fv = f_c2(r, h) * mass[j] / rho[j]
-            bxx += fv * dx * dx
-            bxy += fv * dx * dy
-            byy += fv * dy * dy
-            gx += fv * dx
-            gy += fv * dy
+            bxx, bxy, byy, gx, gy = surface_pair(bxx, bxy, byy, gx, gy,
+                                                 f_c2(r, h) * mass[j] / rho[j], dx, dy)
         surface_test(i, start, index, pos, h, bxx, bxy, byy, gx, gy, lam, normal, is_free)
 
 

@@ -49,7 +49,7 @@ import numpy as np
 
 from pulph.jit import kernel, loop, prange
 from pulph.physics.deltaplus import K_VISC_2D, limit
-from pulph.physics.freesurface import FREE, INNER, VICINITY, surface_test
+from pulph.physics.freesurface import FREE, INNER, VICINITY, surface_pair, surface_test
 from pulph.physics.kernel import f_c2, w_c2, w_c2_r
 
 M_FLOOR = 1e-3  # splashed-particle guard: diagonal entries >= M_FLOOR * M_ref
@@ -170,12 +170,8 @@ def moments_loop(terms: MomentTerms):
                 mxy += wv * dx * dy
                 myy += wv * dy * dy
                 if DETECT:  # the detection's sums, as detect_free_surface makes them
-                    fv = f_c2(r, h) * mass[j] / rho[j]
-                    bxx += fv * dx * dx
-                    bxy += fv * dx * dy
-                    byy += fv * dy * dy
-                    gx += fv * dx
-                    gy += fv * dy
+                    bxx, bxy, byy, gx, gy = surface_pair(
+                        bxx, bxy, byy, gx, gy, f_c2(r, h) * mass[j] / rho[j], dx, dy)
             if DETECT:
                 surface_test(i, start, index, pos, h, bxx, bxy, byy, gx, gy, surf.lam,
                              surf.normal, surf.is_free)
