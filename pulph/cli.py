@@ -1,7 +1,8 @@
 """Command line: ``python -m pulph CASE [--set KEY=VALUE]... [--out DIR] [--steps N]
 [--scheme KEY=VALUE]... [--checkpoint MIN] [--dry-run]``, ``python -m pulph --resume DIR
 [--set KEY=VALUE]... [--steps N] [--checkpoint MIN]``, ``python -m pulph --list`` and
-``python -m pulph plot DIR [--out PNG]``.
+``python -m pulph plot DIR [--out PNG]`` and ``python -m pulph view DIR ...`` (pictures and
+movies, pulph/view.py).
 
 Every rank parses and checks the input identically, so bad input fails on every rank
 with the same one-line message (printed by rank 0) and exit status 2, before any work.
@@ -26,8 +27,36 @@ class _Parser(argparse.ArgumentParser):
         raise ConfigError(message)
 
 
+class _MainParser(_Parser):
+    """The main parser, whose --help ends with the cases, schemes and subcommands (read
+    from cases/ and the scheme registry only when help is asked for)."""
+
+    def format_help(self) -> str:
+        return super().format_help() + "\n" + catalogue() + "\n"
+
+
+def catalogue() -> str:
+    """The cases, the schemes and the subcommands, for --help."""
+    from pulph.case import available_cases
+    from pulph.schemes import REGISTRY
+
+    lines = ["cases (python -m pulph CASE --params: their parameters, units and ranges):"]
+    lines += [f"  {name:18s} {desc}" for name, desc in available_cases().items()]
+    lines += ["", "schemes (--set scheme=NAME; --schemes: their options for --scheme):",
+              "  " + ", ".join(REGISTRY), "",
+              "subcommands (serial):",
+              "  plot DIR [--out PNG]        energy and elevation histories against the "
+              "reference",
+              "  view DIR [--field F] [--time T] [--movie OUT.gif]",
+              "                              pictures and movies of the particles "
+              "(view --help)"]
+    return "\n".join(lines)
+
+
 def parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="python -m pulph", description="ULPH / delta-plus-SPH free-surface solver")
+    p = _MainParser(prog="python -m pulph", description="ULPH-ESDT / delta-plus-SPH "
+                    "free-surface solver. Bad input: one line, exit status 2; unstable: 3; "
+                    "stopped by a signal with a checkpoint: 4; an output not writable: 5.")
     p.add_argument("case", nargs="?", help="case name in cases/ or path to a case file")
     p.add_argument("--list", action="store_true", help="list the cases and exit")
     p.add_argument("--params", action="store_true", help="list the case's parameters and exit")
@@ -50,7 +79,10 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--checkpoint", type=float, default=30.0, metavar="MIN",
                    help="write DIR/checkpoint.h5 every MIN minutes of wall time "
                    "(default 30; 0 = only when stopped by a signal)")
-    p.add_argument("-v", "--verbose", action="store_true")
+    p.add_argument("--progress", type=float, default=10.0, metavar="SEC",
+                   help="seconds of wall time between progress lines (fraction done, "
+                   "simulated time, ms/step, ETA; on a terminal one line redrawn in place)")
+    p.add_argument("-v", "--verbose", action="store_true", help="log at DEBUG level")
     return p
 
 
@@ -72,10 +104,58 @@ def plot_main(argv) -> int:
     return 0
 
 
+def view_main(argv) -> int:
+    """``python -m pulph view DIR [--field F] [--time T]... [--step N]... [--out PNG]
+    [--movie OUT.gif|OUT.mp4] [--every K] [--fps F]`` (serial)."""
+    from pulph.view import FIELDS
+
+    p = _Parser(prog="python -m pulph view", description="pictures and movies of a run's "
+                "particles, coloured by a field (pulph/view.py)")
+    p.add_argument("run_dir", type=Path, help="a run's output folder (with snapshot_*.h5)")
+    p.add_argument("--field", default="pressure", choices=list(FIELDS),
+                   help="what colours the particles (default pressure)")
+    p.add_argument("--time", dest="times", type=float, action="append", default=[],
+                   metavar="T", help="the snapshot nearest to T seconds (repeatable)")
+    p.add_argument("--step", dest="steps", type=int, action="append", default=[],
+                   metavar="N", help="the snapshot of step N (repeatable)")
+    p.add_argument("--out", type=Path, help="PNG path of the one picture (default "
+                   "RUN_DIR/view_FIELD_STEP.png)")
+    p.add_argument("--range", type=float, nargs=2, metavar=("LO", "HI"),
+                   help="the colour scale's limits in the field's unit (default: the 1st "
+                   "to 99.5th percentile of each picture)")
+    p.add_argument("--movie", type=Path, metavar="OUT",
+                   help="a movie of the snapshots instead: OUT.gif (Pillow) or OUT.mp4 "
+                   "(needs ffmpeg)")
+    p.add_argument("--every", type=int, default=1, metavar="K",
+                   help="movie: every K-th snapshot (default 1)")
+    p.add_argument("--fps", type=float, default=8.0, help="movie: frames per second")
+    try:
+        args = p.parse_args(argv)
+        from pulph import view
+
+        if args.movie is not None:
+            if args.times or args.steps or args.out or args.range:
+                raise ConfigError("--movie takes every snapshot on one scale; drop --time, "
+                                  "--step, --out and --range")
+            written = [view.movie(args.run_dir, args.movie, field=args.field,
+                                  every=args.every, fps=args.fps)]
+        else:
+            written = view.render(args.run_dir, field=args.field, times=args.times,
+                                  steps=args.steps, out=args.out, clim=args.range)
+    except ConfigError as e:
+        sys.stderr.write(f"pulph: error: {e}\n")
+        return 2
+    for path in written:
+        sys.stdout.write(f"wrote {path}\n")
+    return 0
+
+
 def main(argv=None) -> int:
     args_in = sys.argv[1:] if argv is None else list(argv)
     if args_in[:1] == ["plot"]:
         return plot_main(args_in[1:])
+    if args_in[:1] == ["view"]:
+        return view_main(args_in[1:])
     from mpi4py import MPI
 
     from pulph.log import setup
@@ -113,6 +193,8 @@ def main(argv=None) -> int:
             return 0
         if args.steps is not None and args.steps < 0:
             raise ConfigError(f"--steps={args.steps} must be >= 0")
+        if not args.progress > 0:  # also rejects nan
+            raise ConfigError(f"--progress={args.progress} must be > 0 seconds")
         if not args.checkpoint >= 0:  # also rejects nan
             raise ConfigError(f"--checkpoint={args.checkpoint} must be >= 0 minutes")
         if args.resume is not None:
@@ -123,11 +205,11 @@ def main(argv=None) -> int:
             if given:
                 raise ConfigError("--resume takes the case, scheme and folder from DIR; "
                                   "drop " + ", ".join(given))
-            from pulph.run import resume_case, run
+            from pulph.driver import resume_case, run
 
             case, state = resume_case(comm, args.resume, args.sets)
             return run(case, comm, args.resume, args.steps, resume_from=state,
-                       checkpoint_minutes=args.checkpoint)
+                       checkpoint_minutes=args.checkpoint, progress_every=args.progress)
         if not args.case:
             raise ConfigError("no case given; see python -m pulph --list")
         from pulph.case import build_case, load_case_module
@@ -139,7 +221,7 @@ def main(argv=None) -> int:
                     sys.stdout.write(f"{name:14s} {default!s:>10s} {unit:8s} {rng:18s} {hlp}\n")
             return 0
         case = build_case(args.case, args.sets, args.scheme_sets)
-        from pulph.run import dry_run, run
+        from pulph.driver import dry_run, run
 
         if args.dry_run:
             return dry_run(case, comm)
@@ -149,7 +231,7 @@ def main(argv=None) -> int:
             out = Path("runs") / f"{case.name}-{stamp}"
             out = Path(comm.bcast(str(out), root=0))
         return run(case, comm, out, args.steps, checkpoint_minutes=args.checkpoint,
-                   overwrite=args.overwrite)
+                   overwrite=args.overwrite, progress_every=args.progress)
     except CaseFileError as e:
         # maybe on this rank only, with the others inside a collective: report it from
         # here (rank 0 first, if it failed too) and end every rank

@@ -41,6 +41,7 @@ from pulph.physics.wallforce import (
     spring_range,
     wall_repulsion,
 )
+from pulph.progress import Progress
 from pulph.schemes import Scene
 from pulph.solids import corners, distance_to_walls, mirrors
 from pulph.warmup import warm_up
@@ -171,7 +172,11 @@ class Simulation:
                "params": asdict(case.params) if case.params else {},
                "scheme": choice.asdict(), "c0": case.c0, "rho0": case.rho0, "nu": case.nu,
                "gravity": list(case.gravity), "h": self.h, "dt": self.dt,
-               "ranks": self.size, "n_particles": self.n_total}
+               "ranks": self.size, "n_particles": self.n_total, "period": case.period,
+               # the box as pictures draw it (pulph/view.py), without rebuilding the case
+               "box": {"lo": list(case.lo), "hi": list(case.hi), "dx": case.dx,
+                       "sides": dict(case.boundaries),
+                       "solids": [s.ccw().tolist() for s in case.solids]}}
         self.config_json = json.dumps(cfg, default=str)
         self.outputs = Outputs(self, out_dir)
         self.n_steps = step_count_to(case.t_end, self.dt)
@@ -442,15 +447,21 @@ class Simulation:
 
     # ------------------------------------------------------------------- a run
     def run(self, n_steps: int | None = None, progress_every: float = 10.0,
-            finish: bool = True):
+            finish: bool = True, tty: bool = False):
         """Step to t_end (or ``n_steps`` steps), with the outputs due; then the end state's
         outputs, unless ``finish`` is False (a caller that runs in pieces, watching the
-        state between them, calls ``outputs.finish`` once at its end). Collective."""
+        state between them, calls ``outputs.finish`` once at its end). Collective.
+
+        Rank 0 reports progress (pulph/progress.py) every ``progress_every`` s of wall time
+        as a log line, or, with ``tty`` and a terminal on stderr, as one line redrawn in
+        place."""
         left = max(self.n_steps - self.step_count, 0) if n_steps is None else n_steps
         self.outputs.start(self)
-        last_report = time.monotonic()
-        last_step = self.step_count + left  # the progress line's target (a resumed run
-        first, wall0 = self.step_count, self.wall  # starts at its checkpoint's step)
+        # the target is this invocation's last step (a resumed run starts at its
+        # checkpoint's step); the fraction is of the run's own steps to t_end
+        progress = Progress(first=self.step_count, last=self.step_count + left,
+                            t_end=self.case.t_end, every=progress_every,
+                            enabled=self.rank == 0, tty=None if tty else False)
         try:
             for _ in range(left):
                 t0 = time.perf_counter()
@@ -463,14 +474,13 @@ class Simulation:
                 if signum:
                     raise Stopped(f"stopped by {signal.Signals(signum).name} at "
                                   f"t={self.t:.6g} s (step {self.step_count})")
-                if time.monotonic() - last_report > progress_every:
-                    last_report = time.monotonic()
-                    log.info("step %d/%d  t=%.4g s  %.3g s/step", self.step_count,
-                             last_step, self.t, (self.wall - wall0) / (self.step_count - first))
+                progress.update(self.step_count, self.t)
         except BaseException:  # keep what was sampled (finish() writes it on success)
+            progress.close()
             with contextlib.suppress(OutputError):
                 self.outputs.diag.flush()
             raise
+        progress.close()
         if self.split_steps:
             log.info("the force criterion split %d of %d steps (into at most %d substeps)",
                      self.split_steps, self.step_count, self.max_split)

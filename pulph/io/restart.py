@@ -120,8 +120,11 @@ def history(diag_path: Path, t_max: float, columns) -> dict[str, list]:
     return rows
 
 
-def config_differences(stored: dict, current: dict, ignore=("ranks",)) -> list[str]:
-    """Keys (dotted for nested dicts) whose values differ between two configs."""
+def config_differences(stored: dict, current: dict,
+                       ignore=("ranks", "box", "period")) -> list[str]:
+    """Keys (dotted for nested dicts) whose values differ between two configs. The rank
+    count may change on a resume; the box and period follow from the parameters (and are
+    absent from files of older versions)."""
     out = []
     for k in sorted(set(stored) | set(current)):
         if k in ignore:

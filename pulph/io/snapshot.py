@@ -158,6 +158,17 @@ def read_snapshot(path, comm) -> dict:
     return out
 
 
+def load_snapshot(path, names=None) -> dict:
+    """Read a whole snapshot on one process (no MPI): name -> array for ``names`` (default
+    every field the file holds) and ``attrs`` -> dict of the root attributes (``time``
+    [s], ``step``, ``config`` JSON). For post-processing (pulph/view.py, pulph/api.py)."""
+    with h5py.File(path, "r") as f:
+        want = _names(f) if names is None else names
+        out = {name: f[name][()] for name in want}
+        out["attrs"] = dict(f.attrs)
+    return out
+
+
 def verify_snapshot(path) -> str | None:
     """None if the file at ``path`` opens and every row block matches its digest, else one
     line saying what is wrong. Local (no MPI): rank 0 checks before a resume. A file

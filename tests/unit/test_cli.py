@@ -43,6 +43,8 @@ def run(args, ranks=None, timeout=30):
         (["--resume", "/nonexistent/run"], 2, "run folder /nonexistent/run does not exist"),
         (["standing_wave", "--resume", "runs/x"], None, "drop CASE"),
         (["standing_wave", "--checkpoint", "-1"], None, "--checkpoint=-1.0 must be >= 0"),
+        (["standing_wave", "--progress", "0"], None, "--progress=0.0 must be > 0 seconds"),
+        (["view", str(ROOT / "tests" / "data")], None, "no snapshot_*.h5 in"),
         (["standing_wave", "--set", "dx=0.05", "--set", "dx=0.04"], None,
          "dx is given twice (dx=0.05 and dx=0.04); give it once"),
         (["standing_wave", "--scheme", "delta=0", "--scheme", "delta=0.1"], None,
@@ -68,6 +70,23 @@ def test_a_case_file_with_a_syntax_error_is_one_line(tmp_path):
     lines = [ln for ln in res.stderr.splitlines() if ln.startswith("pulph: error")]
     assert res.returncode == 2 and len(lines) == 1, res.stderr
     assert f"case file {bad}, line 3:" in lines[0] and "Traceback" not in res.stderr
+
+
+def test_help_lists_the_cases_schemes_and_subcommands():
+    res = run(["--help"])
+    assert res.returncode == 0
+    for name in ("dam_break", "standing_wave", "taylor_green", "ulph-esdt",
+                 "delta-plus-sph", "view DIR", "plot DIR", "--progress SEC"):
+        assert name in res.stdout, name
+    # every option has its one-line meaning, in the main parser and in view's
+    from pulph import cli
+
+    for action in cli.parser()._actions:
+        assert action.help and action.help.strip(), action.dest
+    view_help = run(["view", "--help"]).stdout
+    for flag in ("--field", "--time", "--step", "--out", "--range", "--movie", "--every",
+                 "--fps"):
+        assert flag in view_help, flag
 
 
 def test_list_and_dry_run():

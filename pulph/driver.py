@@ -151,26 +151,30 @@ def summary_lines(sim) -> list[str]:
 
 
 def run(case: Case, comm, out: Path, steps: int | None, resume_from: Path | None = None,
-        checkpoint_minutes: float = 0.0, overwrite: bool = False) -> int:
+        checkpoint_minutes: float = 0.0, overwrite: bool = False,
+        progress_every: float = 10.0) -> int:
     """A whole run into ``out``; exit status 0 (done), 3 (unstable), 4 (stopped by a
     signal, with a checkpoint to resume from) or 5 (an output could not be written).
     Collective.
 
     Nothing is written before the case is built and the decomposition checked; then the
     folder is claimed (pulph/io/folder.py: a lock, and an earlier run's state is kept
-    unless ``overwrite``)."""
+    unless ``overwrite``). Rank 0 reports progress every ``progress_every`` s of wall time
+    (a line redrawn in place on a terminal, pulph/progress.py)."""
     from pulph.io.folder import claim, release
 
     threads = configure_threads(comm)
     sim = _make(case, comm, out)
     claim(out, comm, resume=resume_from is not None, overwrite=overwrite)
     try:
-        return _run_claimed(sim, out, steps, resume_from, checkpoint_minutes, threads)
+        return _run_claimed(sim, out, steps, resume_from, checkpoint_minutes, threads,
+                            progress_every)
     finally:
         release(out, comm)
 
 
-def _run_claimed(sim, out, steps, resume_from, checkpoint_minutes, threads) -> int:
+def _run_claimed(sim, out, steps, resume_from, checkpoint_minutes, threads,
+                 progress_every) -> int:
     """The run in a claimed folder: restore, plan, steps, summary. Collective."""
     from pulph.io import OutputError
     from pulph.simulation import Stopped, Unstable
@@ -187,7 +191,7 @@ def _run_claimed(sim, out, steps, resume_from, checkpoint_minutes, threads) -> i
     log.info("output in %s, %d Numba thread(s) per rank", out, threads)
     try:
         with _stop_on_signals(sim):
-            sim.run(steps)
+            sim.run(steps, progress_every=progress_every, tty=True)
     except Unstable as e:
         if comm.Get_rank() == 0:
             sys.stderr.write(f"pulph: stopped: {e}; diagnostics kept in {out}\n")
