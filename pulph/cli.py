@@ -29,18 +29,38 @@ class _Parser(argparse.ArgumentParser):
 
 class _MainParser(_Parser):
     """The main parser, whose --help ends with the cases, schemes and subcommands (read
-    from cases/ and the scheme registry only when help is asked for)."""
+    from cases/ and the scheme registry only when help is asked for); with a case named
+    (``python -m pulph CASE --help``), with that case's parameters instead of the list."""
+
+    help_case: str | None = None
 
     def format_help(self) -> str:
-        return super().format_help() + "\n" + catalogue() + "\n"
+        return super().format_help() + "\n" + catalogue(self.help_case) + "\n"
 
 
-def catalogue() -> str:
-    """The cases, the schemes and the subcommands, for --help."""
+def params_lines(case: str) -> list[str]:
+    """One line per parameter of ``case``: name, default, unit, range, meaning."""
+    from pulph.case import load_case_module
+
+    mod = load_case_module(case)
+    return [f"{name:14s} {default!s:>10s} {unit:8s} {rng:18s} {hlp}"
+            for name, default, unit, rng, hlp in describe(mod.Params)]
+
+
+def catalogue(case: str | None = None) -> str:
+    """The cases (or one case's parameters), the schemes and the subcommands, for --help."""
     from pulph.case import available_cases
     from pulph.schemes import REGISTRY
 
-    lines = ["cases (python -m pulph CASE --params: their parameters, units and ranges):"]
+    lines = []
+    if case is not None:
+        try:
+            lines = [f"parameters of {case} (--set KEY=VALUE):"]
+            lines += ["  " + line for line in params_lines(case)]
+        except ConfigError as e:
+            lines = [f"({e})"]
+        lines.append("")
+    lines += ["cases (python -m pulph CASE --params: their parameters, units and ranges):"]
     lines += [f"  {name:18s} {desc}" for name, desc in available_cases().items()]
     lines += ["", "schemes (--set scheme=NAME; --schemes: their options for --scheme):",
               "  " + ", ".join(REGISTRY), "",
@@ -173,7 +193,11 @@ def main(argv=None) -> int:
         no_mpi_io = h5py_error(comm.Get_size())
         if no_mpi_io:
             raise ConfigError(no_mpi_io)
-        args = parser().parse_args(argv)
+        p = parser()
+        if "-h" in args_in or "--help" in args_in:  # the case's parameters in the help
+            named = [a for a in args_in if not a.startswith("-") and "=" not in a]
+            p.help_case = named[0] if named else None
+        args = p.parse_args(argv)
         if args.list:
             from pulph.case import available_cases
 
@@ -212,13 +236,12 @@ def main(argv=None) -> int:
                        checkpoint_minutes=args.checkpoint, progress_every=args.progress)
         if not args.case:
             raise ConfigError("no case given; see python -m pulph --list")
-        from pulph.case import build_case, load_case_module
+        from pulph.case import build_case
 
         if args.params:
-            mod = load_case_module(args.case)
+            lines = params_lines(args.case)
             if rank == 0:
-                for name, default, unit, rng, hlp in describe(mod.Params):
-                    sys.stdout.write(f"{name:14s} {default!s:>10s} {unit:8s} {rng:18s} {hlp}\n")
+                sys.stdout.write("\n".join(lines) + "\n")
             return 0
         case = build_case(args.case, args.sets, args.scheme_sets)
         from pulph.driver import dry_run, run

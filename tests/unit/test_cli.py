@@ -83,6 +83,10 @@ def test_help_lists_the_cases_schemes_and_subcommands():
 
     for action in cli.parser()._actions:
         assert action.help and action.help.strip(), action.dest
+    res = run(["dam_break", "--help"])  # a case named: its parameters, as --params
+    assert res.returncode == 0 and "parameters of dam_break (--set KEY=VALUE):" in res.stdout
+    for line in run(["dam_break", "--params"]).stdout.splitlines():
+        assert "  " + line in res.stdout
     view_help = run(["view", "--help"]).stdout
     for flag in ("--field", "--time", "--step", "--out", "--range", "--movie", "--every",
                  "--fps"):
