@@ -183,7 +183,7 @@ def main(argv=None) -> int:
 
     comm = MPI.COMM_WORLD
     rank = comm.Get_rank()
-    setup(rank, comm.Get_size(), verbose=argv is not None and "-v" in argv)
+    setup(rank, comm.Get_size(), verbose="-v" in args_in or "--verbose" in args_in)
     bad_launch = launch_error(comm.Get_size())
     if bad_launch is not None:  # each process is alone: the launcher's rank 0 says it
         if bad_launch[1]:

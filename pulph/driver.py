@@ -33,19 +33,40 @@ def _make(case: Case, comm, out: Path | None):
 STOP_SIGNALS = (signal.SIGTERM, signal.SIGUSR1, signal.SIGINT)
 
 
-@contextlib.contextmanager
-def _stop_on_signals(sim):
-    """While stepping, a stop signal only marks the run; the time loop then checkpoints
-    and stops on every rank at the same step (Simulation._umax carries the mark)."""
-    def mark(signum, _frame):
-        if sim.stop_signal:  # a second signal: stop now, without the checkpoint
-            raise KeyboardInterrupt(f"second stop signal {signal.Signals(signum).name}")
-        sim.stop_signal = signum
+class _StopMark:
+    """Where a stop signal is marked, from the start of a run (whose start-up compiles the
+    loops, minutes on a cold cache) to its end. Before the Simulation exists the mark
+    waits here; :meth:`attach` hands it over, and the time loop then checkpoints and stops
+    on every rank at the same step (Simulation._umax carries the mark in a collective).
+    Nothing is raised from the handler, so no rank leaves a collective the others are in;
+    only a second signal stops at once, without the checkpoint."""
 
+    def __init__(self):
+        self.signum = 0
+        self.sim = None
+
+    def __call__(self, signum, _frame):
+        if self.signum:  # a second signal: stop now, without the checkpoint
+            raise KeyboardInterrupt(f"second stop signal {signal.Signals(signum).name}")
+        self.signum = signum
+        if self.sim is not None:
+            self.sim.stop_signal = signum
+
+    def attach(self, sim) -> None:
+        """From now on the mark is ``sim``'s (a signal of the start-up: after step 1)."""
+        self.sim = sim
+        sim.stop_signal = self.signum
+
+
+@contextlib.contextmanager
+def _stop_on_signals(mark: _StopMark):
+    """The stop signals go to ``mark`` while the block runs; the earlier handlers after."""
     previous = {}
     for s in STOP_SIGNALS:
         with contextlib.suppress(ValueError, OSError):  # not the main thread
             previous[s] = signal.signal(s, mark)
+    log.debug("stop signals (%s) are marked from here",
+              ", ".join(signal.Signals(s).name for s in previous))
     try:
         yield
     finally:
@@ -164,13 +185,16 @@ def run(case: Case, comm, out: Path, steps: int | None, resume_from: Path | None
     from pulph.io.folder import claim, release
 
     threads = configure_threads(comm)
-    sim = _make(case, comm, out)
-    claim(out, comm, resume=resume_from is not None, overwrite=overwrite)
-    try:
-        return _run_claimed(sim, out, steps, resume_from, checkpoint_minutes, threads,
-                            progress_every)
-    finally:
-        release(out, comm)
+    mark = _StopMark()
+    with _stop_on_signals(mark):  # also while the loops compile
+        sim = _make(case, comm, out)
+        mark.attach(sim)
+        claim(out, comm, resume=resume_from is not None, overwrite=overwrite)
+        try:
+            return _run_claimed(sim, out, steps, resume_from, checkpoint_minutes, threads,
+                                progress_every)
+        finally:
+            release(out, comm)
 
 
 def _run_claimed(sim, out, steps, resume_from, checkpoint_minutes, threads,
@@ -190,8 +214,7 @@ def _run_claimed(sim, out, steps, resume_from, checkpoint_minutes, threads,
             log.warning("%s", caution)
     log.info("output in %s, %d Numba thread(s) per rank", out, threads)
     try:
-        with _stop_on_signals(sim):
-            sim.run(steps, progress_every=progress_every, tty=True)
+        sim.run(steps, progress_every=progress_every, tty=True)
     except Unstable as e:
         if comm.Get_rank() == 0:
             sys.stderr.write(f"pulph: stopped: {e}; diagnostics kept in {out}\n")

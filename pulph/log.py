@@ -7,12 +7,13 @@ import sys
 
 
 def setup(rank: int, size: int, verbose: bool = False) -> None:
-    level = logging.DEBUG if verbose else logging.INFO
-    if rank != 0:
-        level = logging.WARNING
+    """Rank 0 logs at INFO (pulph's own loggers at DEBUG when ``verbose``; the libraries'
+    debug lines, h5py's among them, stay out), the other ranks at WARNING."""
     handler = logging.StreamHandler(sys.stderr)
     handler.setFormatter(logging.Formatter(f"%(asctime)s [{rank}/{size}] %(message)s",
                                            "%H:%M:%S"))
     root = logging.getLogger()
     root.handlers[:] = [handler]
-    root.setLevel(level)
+    root.setLevel(logging.INFO if rank == 0 else logging.WARNING)
+    own = logging.getLogger("pulph")
+    own.setLevel(logging.DEBUG if verbose and rank == 0 else logging.NOTSET)

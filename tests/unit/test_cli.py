@@ -264,3 +264,33 @@ def test_a_smoothing_length_known_to_fail_is_warned_about(sets, warned):
     res = run(["standing_wave", "--set", "dx=0.05", *sets, "--dry-run"], ranks=2)
     assert res.returncode == 0, res.stderr
     assert res.stderr.count("is below 1.3dx") == (1 if warned else 0), res.stderr
+
+
+def test_a_signal_during_the_start_up_stops_after_the_first_step(tmp_path):
+    """A stop signal while the run starts (its loops compiling or loading) is marked, not
+    fatal: the run stops after its first step with a checkpoint and exit 4, and resumes."""
+    import signal
+
+    out = tmp_path / "run"
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    proc = subprocess.Popen([sys.executable, "-m", "pulph", "standing_wave", "--set",
+                             "dx=0.05", "--set", "periods=500", "--out", str(out), "-v"],
+                            cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    seen = []
+    for line in proc.stderr:  # the handlers are in place: signal before the kernels load
+        seen.append(line)
+        if "stop signals (SIGTERM, SIGUSR1, SIGINT) are marked from here" in line:
+            proc.send_signal(signal.SIGUSR1)
+            break
+    _, rest = proc.communicate(timeout=120)
+    err = "".join(seen) + rest
+    assert proc.returncode == 4, err
+    # sent before the plan's first line (the start-up was under way), it stopped cleanly
+    assert rest.index("case standing_wave:") < rest.index("pulph: stopped by SIGUSR1"), err
+    import h5py
+
+    with h5py.File(out / "checkpoint.h5") as f:
+        assert int(f.attrs["step"]) == 1
+    res = run(["--resume", str(out), "--steps", "2"], timeout=60)
+    assert res.returncode == 0 and "finished 3 steps" in res.stdout, res.stderr

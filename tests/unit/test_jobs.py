@@ -29,8 +29,8 @@ def test_the_pbs_job_checkpoints_before_its_walltime_and_resumes(tmp_path):
                NUMBA_CACHE_DIR=os.environ.get("NUMBA_CACHE_DIR",
                                               str(ROOT / "pulph" / "__pycache__")),
                PULPH_ARGS="--set dx=0.05 --set periods=500",
-               # SIGUSR1 70 s before a 90 s walltime: about 20 s into the job, well past
-               # the start-up (before stepping, a stop signal ends a run without a word)
+               # SIGUSR1 70 s before a 90 s walltime: about 20 s into the job, past the
+               # start-up, so that the checkpoint is of some steps
                PULPH_WALLTIME="00:01:30", PULPH_SIGNAL_MARGIN="70")
     first = subprocess.run(["bash", "jobs/pbs_standing_wave.sh"], cwd=ROOT, env=env,
                            capture_output=True, text=True, timeout=120)
