@@ -54,3 +54,33 @@ def test_api_errors():
         pulph.open_run(ROOT / "tests" / "data")
     with pytest.raises(AttributeError):
         pulph.nothing_here  # noqa: B018
+
+
+def test_to_xarray_holds_the_diagnostics(tmp_path):
+    """Only where xarray is installed (pulph does not need it)."""
+    xr = pytest.importorskip("xarray")
+    import pulph
+
+    res = pulph.run("standing_wave", steps=10, out=tmp_path / "run", **PARAMS)
+    ds, d = res.to_xarray(), res.diagnostics
+    assert isinstance(ds, xr.Dataset) and ds["time"].attrs["units"] == "s"
+    assert np.array_equal(ds["mechanical_energy"].values, d["mechanical_energy"])
+    assert ds["elevation"].dims == ("time", "probe") and ds.attrs["E0"] == d["E0"]
+
+
+def test_without_xarray_to_xarray_says_what_to_install(tmp_path, monkeypatch):
+    import builtins
+
+    import pulph
+
+    real = builtins.__import__
+
+    def no_xarray(name, *a, **k):
+        if name == "xarray":
+            raise ImportError("No module named 'xarray'")
+        return real(name, *a, **k)
+
+    res = pulph.run("standing_wave", steps=2, out=tmp_path / "run", **PARAMS)
+    monkeypatch.setattr(builtins, "__import__", no_xarray)
+    with pytest.raises(ImportError, match="pip install xarray"):
+        res.to_xarray()
