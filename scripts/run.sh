@@ -2,7 +2,7 @@
 # Set up if needed, then the main job: the paper's method (ULPH-ESDT at h = 1.35dx) on the
 # standing wave, on 2 ranks (RANKS=N for another count), ending with the summary table, a
 # figure of Ek/E0 and Em/E0 against the linear reference (DIR/history.png) and a picture
-# of the final state's particles coloured by speed (DIR/view_speed_STEP.png).
+# of the final state's particles coloured by vertical velocity (DIR/view_v_STEP.png).
 # Extra arguments go to pulph: --set scheme=... or --set h_dx=... replace the defaults
 # above, --out DIR names the output folder (default runs/standing_wave-TIMESTAMP).
 set -uo pipefail
@@ -34,11 +34,11 @@ if [ -f "$out/diagnostics.h5" ]; then
   "$PY" -m pulph plot "$out" > /dev/null && pictures+=("$out/history.png") || status=${status/#0/1}
 fi
 if ls "$out"/snapshot_*.h5 > /dev/null 2>&1; then  # the last state's particles
-  view=$("$PY" -m pulph view "$out" --field speed) && pictures+=("${view#wrote }") \
+  view=$("$PY" -m pulph view "$out" --field v) && pictures+=("${view#wrote }") \
     || status=${status/#0/1}
 fi
 if [ ${#pictures[@]} -gt 0 ]; then
   echo "energy history: ${pictures[0]}"
-  [ ${#pictures[@]} -gt 1 ] && echo "final state (speed): ${pictures[1]}"
+  [ ${#pictures[@]} -gt 1 ] && echo "final state (vertical velocity): ${pictures[1]}"
 fi
 exit $status
