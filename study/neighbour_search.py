@@ -26,7 +26,7 @@ sys.path.insert(0, str(ROOT))
 # no cache: the other checkout's module is loaded under another name, and a cache entry it
 # wrote would be loaded later by that checkout's own pulph and fail there
 os.environ["PULPH_JIT_CACHE"] = "0"
-from study.store import code_commit, merged  # noqa: E402
+from study.store import code_commit, commit_of, merged  # noqa: E402
 
 OUT = ROOT / "study" / "results" / "neighbour_search"
 SCHEMES = {"ulph-esdt": 1.35, "delta-plus-sph": 2.0}
@@ -85,7 +85,7 @@ def main(argv=None):
         n_pairs = int(lists["this"][0][-1])
         row = {"scheme": scheme, "h_dx": h_dx, "rows": len(pos), "n_own": n_own,
                "pairs": n_pairs, "same_lists": bool(same), "commit": code_commit(),
-               "before": str(a.before) if a.before else "",
+               "before": commit_of(a.before) if a.before else "",
                "ms": {k: 1e3 * statistics.median(v) for k, v in times.items()}}
         rows.append(row)
     every = merged(OUT, rows, lambda r: (r["scheme"], r["commit"], r["before"]))
@@ -103,7 +103,7 @@ def main(argv=None):
             f"{ms['this']:.2f} | {1e6 * ms['this'] / r['pairs']:.1f} | "
             + (f"{b:.2f} | {b / ms['this']:.2f} | " if b else " |  | ")
             + f"{'yes' if r['same_lists'] else 'NO'} | {r['commit']} | "
-            f"{Path(r['before']).name if r['before'] else ''} |")
+            f"{r['before']} |")
     OUT.with_suffix(".md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 

@@ -29,7 +29,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 os.environ["PULPH_JIT_CACHE"] = "0"  # see the docstring
-from study.store import code_commit, merged  # noqa: E402
+from study.store import code_commit, commit_of, merged  # noqa: E402
 
 OUT = ROOT / "study" / "results" / "pair_loops"
 MODULES = ("kernel", "deltaplus", "freesurface", "ulph", "wallforce")
@@ -220,23 +220,15 @@ def main(argv=None):
             med = {k: statistics.median(v) for k, v in times.items()}
             row = {"scheme": scheme, "h_dx": h_dx, "loop": name, "pairs": n_pairs,
                    "ms": 1e3 * med["this"], "ns_per_pair": 1e9 * med["this"] / n_pairs,
-                   "before": str(a.before) if a.before else None,
                    "before_ms": 1e3 * med["before"] if "before" in med else None,
                    "ratio": med["this"] / med["before"] if "before" in med else None,
                    "rel_diff": diff if "before" in med else None,
-                   "before_commit": _commit_of(a.before) if a.before else None,
+                   "before_commit": commit_of(a.before) if a.before else None,
                    "commit": code_commit(), "repeats": a.repeats}
             rows.append(row)
             print(_line(row), flush=True)
     write(merged(OUT, rows, key=lambda r: (r["scheme"], r["loop"], r["commit"],
                                           r.get("before_commit"))))
-
-
-def _commit_of(checkout: Path) -> str:
-    import subprocess
-
-    return subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=checkout,
-                          capture_output=True, text=True).stdout.strip()
 
 
 def _line(r) -> str:

@@ -20,6 +20,13 @@ def code_commit() -> str:
                                                               "pulph") else "")
 
 
+def commit_of(checkout: Path) -> str:
+    """The short commit of another checkout (a study's --before), stored in its rows
+    instead of the checkout's path, which means nothing outside this machine."""
+    return subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=checkout,
+                          capture_output=True, text=True).stdout.strip()
+
+
 def merged(out: Path, new: list[dict], key) -> list[dict]:
     """The rows stored in ``out``.json that no row of ``new`` replaces (same ``key(row)``),
     followed by ``new``. Read again before each write, so that two runs of a study at once
