@@ -98,7 +98,8 @@ def field_values(snap: dict, field: str, spacing: float) -> np.ndarray:
 
 def limits(field: str, values) -> tuple[float, float]:
     """Colour limits of ``field`` over the arrays ``values``: the 1st to 99.5th percentile
-    (one splash does not wash out the picture), symmetric about 0 for the vorticity."""
+    (one splash does not wash out the picture), from 0 for the speed; for the signed
+    fields (u, v, ω) ± the 99th percentile of the magnitude, so that white is 0."""
     v = np.concatenate([np.asarray(a, dtype=np.float64).ravel() for a in values])
     v = v[np.isfinite(v)]
     if field == "class" or len(v) == 0:
