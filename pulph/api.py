@@ -23,7 +23,6 @@ raises :class:`RunError`, whose ``result`` still reads what the run wrote.
 
 from __future__ import annotations
 
-import datetime
 import json
 from pathlib import Path
 
@@ -163,10 +162,7 @@ def run(case: str, *, steps: int | None = None, out=None, options: dict | None =
     if steps is not None and steps < 0:
         raise ConfigError(f"steps={steps} must be >= 0")
     built = build_case(case, params, options or {})
-    if out is None:
-        stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
-        out = Path("runs") / f"{built.name}-{stamp}"
-    out = Path(comm.bcast(str(out), root=0))
+    out = driver.default_out(built, comm) if out is None else Path(out)
     status = driver.run(built, comm, out, steps, checkpoint_minutes=checkpoint_minutes,
                         overwrite=overwrite, progress_every=progress_every)
     result = Result(out) if (out / "diagnostics.h5").is_file() else None

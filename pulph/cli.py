@@ -11,7 +11,6 @@ with the same one-line message (printed by rank 0) and exit status 2, before any
 from __future__ import annotations
 
 import argparse
-import datetime
 import logging
 import sys
 import time
@@ -244,15 +243,11 @@ def main(argv=None) -> int:
                 sys.stdout.write("\n".join(lines) + "\n")
             return 0
         case = build_case(args.case, args.sets, args.scheme_sets)
-        from pulph.driver import dry_run, run
+        from pulph.driver import default_out, dry_run, run
 
         if args.dry_run:
             return dry_run(case, comm)
-        out = args.out
-        if out is None:
-            stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
-            out = Path("runs") / f"{case.name}-{stamp}"
-            out = Path(comm.bcast(str(out), root=0))
+        out = args.out if args.out is not None else default_out(case, comm)
         return run(case, comm, out, args.steps, checkpoint_minutes=args.checkpoint,
                    overwrite=args.overwrite, progress_every=args.progress)
     except CaseFileError as e:

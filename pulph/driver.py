@@ -74,6 +74,14 @@ def _stop_on_signals(mark: _StopMark):
             signal.signal(s, h)
 
 
+def default_out(case: Case, comm) -> Path:
+    """runs/CASE-TIMESTAMP, rank 0's clock, the same on every rank. Collective."""
+    import datetime
+
+    stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+    return Path(comm.bcast(str(Path("runs") / f"{case.name}-{stamp}"), root=0))
+
+
 def resume_case(comm, run_dir: Path, sets=()):
     """The case of a run folder and the state file to resume it from. Collective.
 

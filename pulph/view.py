@@ -121,9 +121,10 @@ class Picture:
     """One figure of a run's particles, redrawn frame by frame (a movie reuses it).
 
     cfg : the run's stored configuration (JSON dict, with ``box``); field : a FIELDS key;
-    clim : (vmin, vmax) of the colour scale; dpi : dots per inch of the output."""
+    clim : (vmin, vmax) of the colour scale; spacing : the lattice spacing [m] (spacing_of);
+    dpi : dots per inch of the output."""
 
-    def __init__(self, cfg: dict, field: str, clim, dpi: int = 110):
+    def __init__(self, cfg: dict, field: str, clim, spacing: float, dpi: int = 110):
         import matplotlib
 
         matplotlib.use("Agg")
@@ -132,7 +133,7 @@ class Picture:
 
         self.cfg, self.field = cfg, field
         box = cfg.get("box") or {}
-        self.spacing = float(box.get("dx") or cfg.get("params", {}).get("dx") or 0.0)
+        self.spacing = spacing
         self.lo, self.hi = box.get("lo"), box.get("hi")
         width = 7.2
         if self.lo is not None:
@@ -264,11 +265,10 @@ def render(run_dir: Path, field: str = "pressure", times=(), steps=(),
     for path, _, step in chosen:
         snap = load_snapshot(path)
         cfg = _config(snap)
-        spacing = float((cfg.get("box") or {}).get("dx") or cfg.get("params", {}).get("dx")
-                        or _spacing_estimate(snap["position"]))
+        spacing = spacing_of(cfg, snap["position"])
         values = field_values(snap, field, spacing)
         pic = Picture(cfg, field, limits(field, [values]) if clim is None else clim,
-                      dpi=dpi)
+                      spacing, dpi=dpi)
         try:
             pic.frame(snap, values)
             target = Path(out) if out is not None else (
@@ -279,9 +279,13 @@ def render(run_dir: Path, field: str = "pressure", times=(), steps=(),
     return written
 
 
-def _spacing_estimate(pos: np.ndarray) -> float:
-    """A lattice spacing [m] for files without one: the square root of the mean area per
-    particle of the bounding box (an overestimate where the fluid leaves space)."""
+def spacing_of(cfg: dict, pos: np.ndarray) -> float:
+    """The run's lattice spacing dx [m]: the stored box's (or parameters') dx; for files
+    without one, the square root of the mean area per particle of the bounding box of
+    ``pos`` float64[n, 2] (an overestimate where the fluid leaves space)."""
+    dx = (cfg.get("box") or {}).get("dx") or (cfg.get("params") or {}).get("dx")
+    if dx:
+        return float(dx)
     span = np.ptp(pos, axis=0)
     return float(math.sqrt(max(span[0] * span[1], 1e-30) / max(len(pos), 1)))
 
@@ -320,9 +324,9 @@ def movie(run_dir: Path, out: Path, field: str = "pressure", every: int = 1,
     writer = movie_writer(out, fps)
     snaps = [load_snapshot(p) for p, _, _ in frames]
     cfg = _config(snaps[-1])
-    spacing = float((cfg.get("box") or {}).get("dx") or _spacing_estimate(snaps[0]["position"]))
+    spacing = spacing_of(cfg, snaps[0]["position"])
     values = [field_values(s, field, spacing) for s in snaps]
-    pic = Picture(cfg, field, limits(field, values), dpi=dpi)
+    pic = Picture(cfg, field, limits(field, values), spacing, dpi=dpi)
     tmp = out.with_name(out.stem + ".part" + out.suffix)
     try:
         with writer.saving(pic.fig, str(tmp), dpi):

@@ -80,9 +80,9 @@ def pictures(name: str, run_dir: Path) -> list[Path]:
     times = [t * period if period else t for t in when]
     # one colour scale for the three, as in the movie: the pictures compare
     chosen = view.pick(frames, times)
-    spacing = json.loads(load_snapshot(frames[0][0], names=())["attrs"]["config"])["box"]["dx"]
-    clim = view.limits(field, [view.field_values(load_snapshot(p), field, spacing)
-                               for p, _, _ in chosen])
+    snaps = [load_snapshot(p) for p, _, _ in chosen]
+    spacing = view.spacing_of(json.loads(snaps[0]["attrs"]["config"]), snaps[0]["position"])
+    clim = view.limits(field, [view.field_values(s, field, spacing) for s in snaps])
     written = []
     for k, t in enumerate(times):
         written += view.render(run_dir, field=field, times=(t,), clim=clim,

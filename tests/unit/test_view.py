@@ -88,13 +88,14 @@ def test_three_pictures_of_a_dam_break(dam_run):
                                         ("class", "[-]")])
 def test_the_colour_bar_names_the_unit(dam_run, field, unit):
     from pulph.io.snapshot import load_snapshot
-    from pulph.view import Picture, field_values, limits, snapshot_list
+    from pulph.view import Picture, field_values, limits, snapshot_list, spacing_of
 
     path = snapshot_list(dam_run)[-1][0]
     snap = load_snapshot(path)
     cfg = json.loads(snap["attrs"]["config"])
-    values = field_values(snap, field, cfg["box"]["dx"])
-    pic = Picture(cfg, field, limits(field, [values]))
+    spacing = spacing_of(cfg, snap["position"])
+    values = field_values(snap, field, spacing)
+    pic = Picture(cfg, field, limits(field, [values]), spacing)
     try:
         pic.frame(snap, values)
         assert unit in pic.colorbar.ax.get_ylabel()
