@@ -1,7 +1,8 @@
 """The dam break against experiments (issue 15): the surge front and the far-wall pressure.
 
     python study/dam_validation.py [--setups front pressure] [--levels 25 50 100]
-                                   [--schemes NAME ...] [--jobs 2] [--plot-only]
+                                   [--schemes NAME ...] [--option KEY=VALUE ...]
+                                   [--jobs 2] [--plot-only]
 
 Two set-ups of ``cases/dam_break.py``, each at a/25, a/50 and a/100 (``--levels``: the
 column's width, or for the pressure set-up its height H, over dx), each scheme at its
@@ -91,14 +92,15 @@ def wall_pressure(pos, rho, mass, c0, h, x_wall, heights):
 
 def one(job) -> dict:
     """Run one (set-up, scheme, level) on one rank, sampling every step."""
-    setup, scheme, level = job
+    setup, scheme, level, options = job
     from mpi4py import MPI
 
     from pulph.case import build_case
     from pulph.simulation import Simulation, Unstable
 
     sets, t_end = setup_sets(setup, level)
-    case = build_case("dam_break", sets + [f"t_end={t_end:.6g}"] + SCHEMES[scheme])
+    case = build_case("dam_break", sets + [f"t_end={t_end:.6g}"] + SCHEMES[scheme],
+                      list(options))
     sim = Simulation(case, MPI.COMM_SELF, None)
     t0, why = time.monotonic(), "end"
     ts, series = [0.0], [[]]
@@ -132,7 +134,8 @@ def one(job) -> dict:
                  for k in range(series.shape[1])]
     else:
         peaks = []
-    return {"setup": setup, "scheme": scheme, "level": level, "dx": case.dx,
+    return {"setup": setup, "scheme": scheme, "variant": ", ".join(options) or "defaults",
+            "level": level, "dx": case.dx,
             "n": int(sim.n_total), "t_end": t_end, "t": sim.t, "ended": why == "end",
             "why": why, "T": grid.round(4).tolist(), "series": cols, "peaks": peaks,
             "wall_s": time.monotonic() - t0, "commit": code_commit()}
@@ -239,13 +242,13 @@ def report(rows, data) -> list[str]:
                   "| scheme | level | n | reached T | stop | RMS ΔZ vs MM | τ (MM) | RMS "
                   "after τ | RMS ΔZ vs KO | τ (KO) | RMS after τ | dZ/dT model | MM | KO "
                   "| wall s |", "|" + "---|" * 15]
-        for r in sorted(fr, key=lambda r: (r["scheme"], r["level"])):
+        for r in sorted(fr, key=_order):
             reached = r["t"] * math.sqrt(2 * G / FRONT_A)
             m = ({k: front_metrics(r, data[k]) for k in ("mm", "ko")} if data
                  else {k: dict.fromkeys(("rms", "tau", "rms_shifted", "speed",
                                          "speed_data"), math.nan) for k in ("mm", "ko")})
             lines.append(
-                f"| {r['scheme']} | a/{r['level']} | {r['n']} | {reached:.2f} | "
+                f"| {_name(r)} | a/{r['level']} | {r['n']} | {reached:.2f} | "
                 f"{'end' if r['ended'] else _short(r['why'])} | {m['mm']['rms']:.3f} | "
                 f"{m['mm']['tau']:+.2f} | {m['mm']['rms_shifted']:.3f} | "
                 f"{m['ko']['rms']:.3f} | {m['ko']['tau']:+.2f} | "
@@ -260,11 +263,11 @@ def report(rows, data) -> list[str]:
                   "'raw' is the largest value of any step.", "",
                   "| scheme | level | n | reached | sensor | impact | data | peak | at | raw "
                   "| data peak | plateau 3.5–5.5 | data | wall s |", "|" + "---|" * 14]
-        for r in sorted(pr, key=lambda r: (r["scheme"], r["level"])):
+        for r in sorted(pr, key=_order):
             reached = r["t"] * math.sqrt(G / LOB_H)
             for m in (pressure_metrics(r, data) if data else []):
                 lines.append(
-                    f"| {r['scheme']} | H/{r['level']} | {r['n']} | {reached:.2f} | "
+                    f"| {_name(r)} | H/{r['level']} | {r['n']} | {reached:.2f} | "
                     f"{m['sensor']} | {m['impact']:.2f} | {m['impact_data']:.2f} | "
                     f"{m['peak']:.2f} | {m['peak_at']:.2f} | {m['peak_raw']:.1f} | "
                     f"{m['peak_data']:.2f} | "
@@ -274,6 +277,19 @@ def report(rows, data) -> list[str]:
                                              f"{r['why']}" for r in rows if not r["ended"])
               if any(not r["ended"] for r in rows) else "Every run reached its end.", ""]
     return lines
+
+
+def _variant(r) -> str:
+    return r.get("variant", "defaults")  # rows before the option was added: defaults
+
+
+def _name(r) -> str:
+    """A row's scheme, with its options where they are not the defaults."""
+    return r["scheme"] + ("" if _variant(r) == "defaults" else f" ({_variant(r)})")
+
+
+def _order(r):
+    return r["scheme"], _variant(r) != "defaults", _variant(r), r["level"]
 
 
 def _short(why: str) -> str:
@@ -291,6 +307,7 @@ def plot(rows, data, path: Path) -> None:
     styles = {"delta-plus-sph": "-", "ulph-esdt": "--"}
     colours = {25: "tab:blue", 50: "tab:orange", 100: "tab:green"}
     ax = axes[0]
+    rows = [r for r in rows if _variant(r) == "defaults"]  # the figure: the defaults only
     for r in rows:
         if r["setup"] == "front":
             ax.plot(r["T"], r["series"][0], styles[r["scheme"]], color=colours[r["level"]],
@@ -323,18 +340,21 @@ def main():
                     choices=["front", "pressure"])
     ap.add_argument("--levels", nargs="*", type=int, default=[25, 50, 100])
     ap.add_argument("--schemes", nargs="*", default=list(SCHEMES), choices=list(SCHEMES))
+    ap.add_argument("--option", nargs="*", default=[],
+                    help="scheme options KEY=VALUE (rows kept apart from the defaults')")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--plot-only", action="store_true", help="only redraw from the results")
     a = ap.parse_args()
-    jobs = [(s, sc, lv) for s in a.setups for lv in a.levels for sc in a.schemes]
+    jobs = [(s, sc, lv, tuple(a.option)) for s in a.setups for lv in a.levels
+            for sc in a.schemes]
     new = []
     if not a.plot_only:
         with ProcessPoolExecutor(max_workers=a.jobs) as ex:
             for row in ex.map(one, jobs):
-                print(f"{row['setup']} {row['scheme']} {row['level']}: "
+                print(f"{row['setup']} {_name(row)} {row['level']}: "
                       f"{'end' if row['ended'] else row['why']} ({row['wall_s']:.0f} s)")
                 new.append(row)
-    rows = merged(OUT, new, lambda r: (r["setup"], r["scheme"], r["level"]))
+    rows = merged(OUT, new, lambda r: (r["setup"], r["scheme"], _variant(r), r["level"]))
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.with_suffix(".json").write_text(json.dumps(rows))
     data = experiments()

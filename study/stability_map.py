@@ -2,7 +2,7 @@
 break at a coarse resolution (issue 15).
 
     python study/stability_map.py [--scene wave|dam|both] [--schemes NAME ...]
-                                  [--jobs 2] [--option KEY=VALUE ...]
+                                  [--jobs 2] [--option KEY=VALUE ...] [--cfl C ...]
     python study/stability_map.py --table   (rewrite the table and figures from stored rows)
 
 Each cell is one run on one rank at the scheme's defaults but for h/dx and the CFL number:
@@ -142,6 +142,8 @@ def main(argv=None):
     ap.add_argument("--schemes", nargs="*", default=list(SCHEMES), choices=list(SCHEMES))
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--option", nargs="*", default=[], help="scheme options KEY=VALUE")
+    ap.add_argument("--cfl", nargs="*", type=float, default=list(CFL),
+                    help="the CFL numbers of the map (default: %(default)s)")
     ap.add_argument("--table", action="store_true",
                     help="run nothing: rewrite the table and the figures from the stored rows")
     a = ap.parse_args(argv)
@@ -150,7 +152,7 @@ def main(argv=None):
         return
     scenes = ("wave", "dam") if a.scene == "both" else (a.scene,)
     jobs = [(sc, s, h, c, tuple(a.option)) for sc in scenes for s in a.schemes for h in H_DX
-            for c in CFL]
+            for c in a.cfl]
     new = []
     with ProcessPoolExecutor(a.jobs) as ex:
         for r in ex.map(cell, jobs):  # written after each run
