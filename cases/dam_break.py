@@ -38,7 +38,7 @@ class Params:
     t_end: float = param(1.0, "s", "end time", lo=0.0, lo_open=True)
     scheme: str = scheme_param()
     cfl: float = param(0.0, "-", "acoustic CFL number; 0 = the scheme's default (1.5 "
-                       "delta-plus-sph, 1.0 ULPH)", lo=0.0, hi=2.0)
+                       "delta-plus-sph, RK4; ULPH 0.6, Stormer-Verlet)", lo=0.0, hi=2.0)
     snapshots: float = param(0.05, "s", "snapshot interval; 0 = start and end", lo=0.0)
     lattice: str = param("hex", "", "initial particle lattice (hex: fitted to the walls; "
                          "square is unstable under pressure at h = 1.35dx)", choices=LATTICES)

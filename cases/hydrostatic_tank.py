@@ -32,7 +32,7 @@ class Params:
     tg: float = param(20.0, "-", "end time in units of sqrt(H/g)", lo=0.0, lo_open=True)
     scheme: str = scheme_param()
     cfl: float = param(0.0, "-", "acoustic CFL number; 0 = the scheme's default (1.5 "
-                       "delta-plus-sph, 1.0 ULPH)", lo=0.0, hi=2.0)
+                       "delta-plus-sph, RK4; ULPH 0.6, Stormer-Verlet)", lo=0.0, hi=2.0)
     sides: str = param("slip", "", "side boundaries", choices=("slip", "noslip", "periodic"))
     lid: bool = param(False, "", "close the tank with a slip lid at 1.5 H (the free surface "
                       "is then found because the water does not fill the box)")

@@ -55,7 +55,7 @@ class Params:
                            lo=0.0, lo_open=True, hi=1000.0)
     scheme: str = scheme_param()
     cfl: float = param(0.0, "-", "acoustic CFL number; 0 = the scheme's default (1.5 "
-                       "delta-plus-sph, 1.0 ULPH)", lo=0.0, hi=2.0)
+                       "delta-plus-sph, RK4; ULPH 0.6, Stormer-Verlet)", lo=0.0, hi=2.0)
     lattice: str = param("hex", "", "initial particle lattice", choices=LATTICES)
     samples: int = param(50, "1/T1", "diagnostic samples per natural period", lo=1,
                          hi=10000)

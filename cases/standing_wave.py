@@ -38,7 +38,8 @@ class Params:
     eps: float = param(0.1, "-", "wave steepness 2A/H", lo=0.0, hi=0.5)
     scheme: str = scheme_param()
     cfl: float = param(0.0, "-", "acoustic CFL number, dt = cfl h / c0; 0 = the scheme's "
-                       "default (1.5 delta-plus-sph, 1.0 ULPH)", lo=0.0, hi=2.0)
+                       "default (1.5 delta-plus-sph, RK4; ULPH 0.6, Stormer-Verlet)",
+                       lo=0.0, hi=2.0)
     depth: float = param(1.0, "m", "still-water depth H", lo=0.0, lo_open=True)
     length: float = param(2.0, "m", "tank length L (a multiple of the wavelength)",
                           lo=0.0, lo_open=True)

@@ -43,6 +43,7 @@ from pulph.physics.wallforce import (
 )
 from pulph.progress import Progress
 from pulph.schemes import Scene
+from pulph.schemes.options import step_cfl
 from pulph.solids import corners, distance_to_walls, mirrors
 from pulph.warmup import warm_up
 
@@ -83,7 +84,7 @@ class Simulation:
         # 2h (1 + skin_max), the skin the case's Mach number may need; the lists are made
         # within 2h LIST_SKIN more than the step's radius (at most list_radius, the halo
         # radius) and kept while that covers the motion since (_begin_step)
-        self.skin_max = max(SKIN, 0.5 * SKIN_MOTION * case.mach * choice.cfl)
+        self.skin_max = max(SKIN, 0.5 * SKIN_MOTION * case.mach * step_cfl(choice.options))
         self.nbr_radius = 2.0 * self.h * (1.0 + SKIN)
         # a wall of a solid that is not horizontal mirrors across x: a ghost within the
         # radius of a slab may come from a particle up to twice the radius beyond the

@@ -123,6 +123,7 @@ def worker(a) -> None:
     from mpi4py import MPI
 
     from pulph.case import build_case
+    from pulph.schemes.options import step_cfl
     from pulph.simulation import Simulation
     from pulph.warmup import warm_up
 
@@ -149,7 +150,7 @@ def worker(a) -> None:
         o = sim.scheme.options
         sys.stdout.write(json.dumps({
             "code": f"pulph {code_commit()}", "scheme": f"{a.scheme} h = {o.h_dx:g}dx, "
-            f"{sim.scheme.integrator_name} CFL {o.cfl:g}", "fluid": sim.n_total,
+            f"{sim.scheme.integrator_name} CFL {step_cfl(o):g}", "fluid": sim.n_total,
             "boundary": 0, "steps": sim.step_count, "evals": evals[0], "wall": wall,
             "t": sim.t}) + "\n")
 

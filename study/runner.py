@@ -42,6 +42,8 @@ log = logging.getLogger("study")
 # the CFL number every run of the study was made at (the ULPH default was 1.0 until
 # session 7; passing it explicitly keeps the stored runs reproducible)
 STUDY_CFL = {"ulph-esdt": 1.0, "ulph": 1.0, "delta-plus-sph": 1.5}
+# and the integrator (ULPH's default became Stormer-Verlet at CFL 0.6 after the study)
+STUDY_INTEGRATOR = "rk4"
 COST_PER_PARTICLE_STEP = {"ulph-esdt": 2.8e-6, "ulph": 2.7e-6, "delta-plus-sph": 2.15e-6}
 STEP_OVERHEAD = 1.5e-3  # s per step: exchanges, reductions, Python
 
@@ -77,6 +79,7 @@ class Spec:
         out = ["standing_wave"]
         for k, v in sets.items():
             out += ["--set", f"{k}={v}"]
+        out += ["--scheme", f"integrator={STUDY_INTEGRATOR}"]
         if self.steps:
             out += ["--steps", str(self.steps)]
         return out

@@ -118,7 +118,8 @@ def figure(rows, scene):
 def write(rows):
     rows = sorted(rows, key=_key)
     out = ["# Stability maps (`python study/stability_map.py`)", "",
-           "One rank per run; the scheme's defaults but for h/dx and CFL. Wave: standing "
+           "One rank per run; the scheme's defaults but for h/dx and CFL (ULPH's "
+           "integrator: Stormer-Verlet, RK4 where the row says integrator=rk4). Wave: standing "
            "wave H/25, inviscid, 5T. Dam: dam break a/25, hex lattice, to t sqrt(g/a) = 10.",
            "", "| scene | scheme | h/dx | CFL | reached t / t_end | error | max abs(rho/rho0-1) "
            "| wall [s] | commit |", "|---|---|---|---|---|---|---|---|---|"]

@@ -298,8 +298,10 @@ def write(rows) -> None:
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.with_suffix(".json").write_text(json.dumps(rows, indent=1))
     lines = ["# Stress suite (`python study/stress.py`)", "",
-             "One rank per run, default settings (delta-plus-SPH h = 2dx, ULPH-ESDT h = "
-             "1.35dx) unless the scheme column names a variant. Stop messages in "
+             "One rank per run, default settings (delta-plus-SPH h = 2dx, RK4 at CFL 1.5; "
+             "ULPH-ESDT h = 1.35dx, Stormer-Verlet at CFL 0.6, whose rows of RK4 at 1.0, "
+             "the default until then, say integrator=rk4) unless the scheme column names "
+             "a variant. Stop messages in "
              "stress.json. Level 1 is the coarse resolution, level 2 twice as fine, "
              "level 3 (the dam break only) four times.", "", "## At the defaults", "",
              *summary(rows), "", "## Every run", "", *table(rows)]

@@ -20,7 +20,7 @@ import numpy as np
 from pulph.physics import freesurface
 from pulph.physics.timestep import time_step
 from pulph.physics.walls import limit_shift_toward_mirrors, limit_shift_toward_walls
-from pulph.schemes.options import VERLET_CFL
+from pulph.schemes.options import VERLET_CFL, step_cfl
 from pulph.state import Field
 
 
@@ -120,13 +120,14 @@ class Scheme:
     def time_step(self) -> float:
         """dt [s] (docs/method.md §5.2): the acoustic, viscous and body-force limits."""
         s = self.scene
-        return time_step(self.options.cfl, s.h, s.c0, s.nu, float(np.hypot(*s.gravity)))
+        return time_step(step_cfl(self.options), s.h, s.c0, s.nu,
+                         float(np.hypot(*s.gravity)))
 
     def cautions(self) -> list[str]:
         """Warnings for the start of a run: option values inside the allowed ranges that
         the measurements found wanting."""
         o = self.options
-        if self.integrator_name == "verlet" and o.cfl > VERLET_CFL:
+        if self.integrator_name == "verlet" and step_cfl(o) > VERLET_CFL:
             return [f"integrator verlet at cfl {o.cfl:g}: it held to cfl {VERLET_CFL:g} "
                     "(at 0.9 the dam break's toe rang and most steps were split; "
                     "docs/method.md §5.1)"]
@@ -135,7 +136,7 @@ class Scheme:
     def describe(self) -> list[str]:
         """Lines for --dry-run: the options, then the plans."""
         opts = ", ".join(f"{k}={v}" for k, v in asdict(self.options).items())
-        lines = [f"scheme {self.name}: {opts}"]
+        lines = [f"scheme {self.name}: {opts}; steps at cfl {step_cfl(self.options):g}"]
         once = self.surface_plan() + self.step_plan()
         if once:
             lines.append("per step, first stage: " + _plan_text(once))

@@ -15,9 +15,9 @@ from pulph.state import Field
 
 @dataclass(frozen=True)
 class DeltaPlusOptions(Common):
-    """delta-plus-SPH: CFL 1.5 and the anti-clumping exponent n = 4 (Sun et al. 2019)."""
+    """delta-plus-SPH: RK4 at CFL 1.5 and the anti-clumping exponent n = 4 (Sun et al.
+    2019)."""
 
-    cfl: float = param(1.5, "-", "acoustic CFL number, dt = cfl h / c0", lo=0.05, hi=2.0)
     shift_n: float = param(4.0, "-", "anti-clumping exponent n", lo=0.0, hi=10.0)
     shift_cap: float = param(0.5, "-", "limit |du| to shift_cap * U_max; 0 = no limit",
                              lo=0.0, hi=100.0)

@@ -10,20 +10,27 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from typing import ClassVar
 
 from pulph.config import ConfigError, param, resolve, split_pairs
 
 INTEGRATORS = ("rk4", "verlet")
 # the largest CFL at which Stormer-Verlet held on the standing wave and the dam break
 VERLET_CFL = 0.7
+CFL_MIN = 0.05  # a set cfl below this is refused (0 means the integrator's default)
 
 
 @dataclass(frozen=True)
 class Common:
     """Options of every scheme (docs/method.md §2, §3)."""
 
+    # the CFL number each integrator takes when cfl is 0: the one measured for it with this
+    # scheme (docs/method.md §5.1); a scheme's class may reset it
+    CFL_DEFAULTS: ClassVar[dict] = {"rk4": 1.5, "verlet": 0.6}
+
     h_dx: float = param(2.0, "-", "smoothing length over particle spacing", lo=1.0, hi=3.0)
-    cfl: float = param(1.5, "-", "acoustic CFL number, dt = cfl h / c0", lo=0.05, hi=2.0)
+    cfl: float = param(0.0, "-", "acoustic CFL number, dt = cfl h / c0; 0 = the "
+                       "integrator's default (rk4 1.5, verlet 0.6)", lo=0.0, hi=2.0)
     integrator: str = param("rk4", "", "time integrator: classical Runge-Kutta (4 rate "
                             "evaluations a step) or Stormer-Verlet (2 a step; held to CFL "
                             "0.7; docs/method.md §5.1)", choices=INTEGRATORS)
@@ -47,6 +54,20 @@ class Common:
                               "at most this fraction of its distance per step (0 = no "
                               "limit; docs/method.md §6)", lo=0.0, hi=1.0)
     free_surface: bool = param(True, "", "free-surface detection (where there is one)")
+
+    def __post_init__(self):
+        if 0.0 < self.cfl < CFL_MIN:
+            raise ConfigError(f"option cfl={self.cfl:g} is out of range; valid: 0 (the "
+                              f"integrator's default) or [{CFL_MIN:g}, 2.0]")
+
+
+def step_cfl(options) -> float:
+    """The CFL number a run steps at: ``options.cfl``, or where it is 0 the default of
+    the options' integrator (``CFL_DEFAULTS``). Options without those (a scheme written
+    outside pulph) give their ``cfl``."""
+    if options.cfl > 0.0 or not hasattr(options, "CFL_DEFAULTS"):
+        return options.cfl
+    return options.CFL_DEFAULTS[getattr(options, "integrator", "rk4")]
 
 
 def option_names(options_cls) -> list[str]:

@@ -8,13 +8,14 @@ share everything else, so ``Ulph`` is ULPH-ESDT with ``esdt = False``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from pulph.config import param
 from pulph.physics import ulph
 from pulph.schemes.base import PARTS, Exchange, Loop, Scheme
-from pulph.schemes.options import Common
+from pulph.schemes.options import INTEGRATORS, Common
 from pulph.state import Field
 
 VISCOUS_FORMS = ("mc", "laplacian")
@@ -25,11 +26,18 @@ M_ISO_REFS = ("iso", "smooth")
 
 @dataclass(frozen=True)
 class UlphOptions(Common):
-    """ULPH options. Defaults measured at h = 1.35dx (docs/method.md §7): CFL 1.0, n = 0.4
-    as the paper prints it, and the four named departures from the paper that the
-    evidence favours (m_iso, shift_flux, mass_flux, delta_u), each a switch."""
+    """ULPH options. Defaults measured at h = 1.35dx (docs/method.md §7): Stormer-Verlet at
+    CFL 0.6 (RK4 at 1.0 where chosen; §5.1), n = 0.4 as the paper prints it, and the four
+    named departures from the paper that the evidence favours (m_iso, shift_flux,
+    mass_flux, delta_u), each a switch."""
 
-    cfl: float = param(1.0, "-", "acoustic CFL number, dt = cfl h / c0", lo=0.05, hi=2.0)
+    CFL_DEFAULTS: ClassVar[dict] = {"rk4": 1.0, "verlet": 0.6}
+
+    cfl: float = param(0.0, "-", "acoustic CFL number, dt = cfl h / c0; 0 = the "
+                       "integrator's default (verlet 0.6, rk4 1.0)", lo=0.0, hi=2.0)
+    integrator: str = param("verlet", "", "time integrator: Stormer-Verlet (2 rate "
+                            "evaluations a step; held to CFL 0.7) or classical Runge-Kutta "
+                            "(4 a step; docs/method.md §5.1)", choices=INTEGRATORS)
     shift_n: float = param(0.4, "-", "anti-clumping exponent n", lo=0.0, hi=10.0)
     viscous: str = param("mc", "", "viscous form: Monaghan-Cleary with the ULPH weight, or "
                          "the ULPH Laplacian", choices=VISCOUS_FORMS)
@@ -80,10 +88,15 @@ class UlphEsdt(Scheme):
     def cautions(self):
         if abs(self.options.h_dx - self.tuned_h_dx) < 1e-9:
             return super().cautions()
+        more = []
+        if self.integrator_name == "verlet":
+            more = ["; Stormer-Verlet at CFL 0.6 stopped the a/25 dam break at h = 1.2dx "
+                    "and 2.5dx, where RK4 at 1.0 ended (integrator=rk4; docs/method.md "
+                    "§5.1)"]
         return [*super().cautions(),
                 f"the {self.name} defaults are tuned at h = {self.tuned_h_dx:g}dx; at "
                 "h = 1.6dx and 2dx the standing wave's Em error was 20 to 140 times larger "
-                "(docs/method.md, error against cost)"]
+                "(docs/method.md, error against cost)" + "".join(more)]
 
     def __init__(self, options, scene):
         super().__init__(options, scene)

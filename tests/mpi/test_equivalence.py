@@ -13,8 +13,12 @@ SCHEMES = [["scheme=delta-plus-sph"], ["scheme=ulph-esdt", "h_dx=1.35"]]
 # neighbours' mean M reads their M across the seam and the wall)
 VARIANTS = [*[(e, []) for e in SCHEMES],
             (["scheme=ulph-esdt", "h_dx=1.35"], ["m_iso_ref=smooth"]),
-            # the Stormer-Verlet rates carried across a step migrate with their particles
-            (["scheme=ulph-esdt", "h_dx=1.35"], ["integrator=verlet", "cfl=0.7"])]
+            # ULPH's default is Stormer-Verlet (its carried rates migrate with their
+            # particles); RK4, the other integrator, as a variant
+            (["scheme=ulph-esdt", "h_dx=1.35"], ["integrator=rk4"])]
+# the force criterion's coefficient that splits most of the first 30 steps of the coarse
+# dam break: ULPH's Verlet step (CFL 0.6) is shorter than delta-plus-SPH's RK4 step (1.5)
+SPLIT_CFL = {"scheme=delta-plus-sph": 0.05, "scheme=ulph-esdt": 0.03}
 
 
 def _state_differences(pg, sg) -> str:
@@ -113,7 +117,8 @@ def test_split_steps_are_the_same_on_every_rank_count(extra):
     world = MPI.COMM_WORLD
 
     def run(comm):
-        case = build_case("dam_break", ["dx=0.04", *extra], ["force_cfl=0.05"])
+        case = build_case("dam_break", ["dx=0.04", *extra],
+                          [f"force_cfl={SPLIT_CFL[extra[0]]}"])
         sim = Simulation(case, comm, None)
         sim.run(30)
         return sim, sim.gather()

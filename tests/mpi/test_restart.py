@@ -38,7 +38,7 @@ def _same_dir(comm, path):
 
 
 # the Stormer-Verlet integrator carries rates from step to step: they are in the state file
-INTEGRATORS = {"rk4": (), "verlet": ("integrator=verlet", "cfl=0.7")}
+INTEGRATORS = {"rk4": ("integrator=rk4",), "verlet": ("integrator=verlet", "cfl=0.7")}
 
 
 @pytest.mark.parametrize("integ", sorted(INTEGRATORS))

@@ -3,7 +3,9 @@
 d80d923 is the last commit before the scheme redesign (issue 13). Its state after 50 RK4
 steps of the standing wave (dx = H/50, one wavelength L = 1 m, periodic, 2538 particles on
 the hex lattice) is stored in ``tests/data/standing_wave_d80d923*.npz`` for delta-plus-SPH
-(h = 2dx) and ULPH-ESDT (h = 1.35dx), each with its defaults at d80d923 (RK4).
+(h = 2dx) and ULPH-ESDT (h = 1.35dx), each with its defaults at d80d923 (RK4). ULPH's
+default integrator has since become Stormer-Verlet at CFL 0.6, so its run here states
+d80d923's defaults, RK4 at CFL 1.0 (``integrator=rk4``: cfl 0 is RK4's 1.0 for ULPH).
 
 Through the redesign the state was bitwise d80d923's (the redesign changed structure, not
 arithmetic). The pair loops then multiply by 1/h, 1/rho_i and 1/r^2 where they divided
@@ -36,11 +38,13 @@ DATA = sorted((Path(__file__).resolve().parents[1] / "data").glob(
     "standing_wave_d80d923*.npz"))
 STEPS = 50
 TOL = 1e-10  # of each field's largest magnitude (the docstring says why)
-RUNS = {"dps": ["scheme=delta-plus-sph"], "ulph": ["scheme=ulph-esdt", "h_dx=1.35"]}
+RUNS = {"dps": (["scheme=delta-plus-sph"], []),
+        "ulph": (["scheme=ulph-esdt", "h_dx=1.35"], ["integrator=rk4"])}
 
 
-def _state(comm, extra):
-    case = build_case("standing_wave", ["dx=0.02", "length=1.0", "periods=10", *extra])
+def _state(comm, extra, options=()):
+    case = build_case("standing_wave", ["dx=0.02", "length=1.0", "periods=10", *extra],
+                      list(options))
     sim = Simulation(case, comm, None)
     sim.run(STEPS)
     return sim.gather()
@@ -48,7 +52,7 @@ def _state(comm, extra):
 
 @pytest.mark.parametrize("tag", sorted(RUNS))
 def test_state_is_that_of_d80d923_to_round_off(tag):
-    got = _state(MPI.COMM_WORLD, RUNS[tag])
+    got = _state(MPI.COMM_WORLD, *RUNS[tag])
     assert DATA, "no reference state in tests/data"
     misses = []
     for path in DATA:

@@ -4,6 +4,7 @@ import pytest
 
 from pulph import schemes
 from pulph.config import ConfigError
+from pulph.schemes.options import step_cfl
 
 
 def _scene(nu=0.0, free_surface=True):
@@ -23,8 +24,33 @@ def test_options_of_another_scheme_are_refused_by_name():
     with pytest.raises(ConfigError, match="unknown scheme 'sph'; valid: delta-plus-sph"):
         schemes.make("sph")
     c = schemes.make("ulph-esdt", h_dx=1.35, cfl=0)  # cfl 0: the scheme's default
-    assert (c.cfl, c.shift_n, c.m_iso) == (1.0, 0.4, 0.5)
+    assert (c.cfl, c.shift_n, c.m_iso) == (0.0, 0.4, 0.5)
     assert schemes.from_dict(c.asdict()) == c
+
+
+def test_cfl_zero_is_the_integrators_default():
+    """ULPH steps with Stormer-Verlet at 0.6 by default and RK4 at 1.0 where chosen,
+    delta-plus-SPH with RK4 at 1.5; a set cfl is kept; 0 < cfl < 0.05 is refused."""
+    def used(name, **kw):
+        c = schemes.make(name, **kw)
+        return c.integrator, step_cfl(c.options)
+
+    assert used("ulph-esdt") == ("verlet", 0.6)
+    assert used("ulph-esdt", integrator="rk4") == ("rk4", 1.0)
+    assert used("ulph") == ("verlet", 0.6)
+    assert used("delta-plus-sph") == ("rk4", 1.5)
+    assert used("delta-plus-sph", integrator="verlet") == ("verlet", 0.6)
+    assert used("ulph-esdt", cfl=0.45) == ("verlet", 0.45)
+    # replacing the integrator later (--scheme) takes the new one's default
+    c = schemes.make("ulph-esdt").with_overrides(["integrator=rk4"])
+    assert step_cfl(c.options) == 1.0
+    with pytest.raises(ConfigError, match="cfl=0.01 is out of range; valid: 0"):
+        schemes.make("ulph-esdt", cfl=0.01)
+    # the time step follows the CFL used: dt = cfl h / c0 (the acoustic limit here)
+    sc = _scene()
+    dt_v = schemes.make("ulph-esdt").build(sc).time_step()
+    dt_r = schemes.make("ulph-esdt", integrator="rk4").build(sc).time_step()
+    assert dt_v == pytest.approx(0.6 * sc.h / sc.c0) and dt_r == pytest.approx(sc.h / sc.c0)
 
 
 def test_fields_are_only_those_the_loops_read():
