@@ -59,7 +59,7 @@ def main(argv=None):
     for scheme in a.only:
         h_dx, cfl = SCHEMES[scheme]
         h = h_dx * DX
-        sides = {"rk4": ([f"cfl={cfl:g}"], cfl * h / c0),
+        sides = {"rk4": (["integrator=rk4", f"cfl={cfl:g}"], cfl * h / c0),
                  "verlet": (["integrator=verlet", f"cfl={VERLET_CFL:g}"],
                             VERLET_CFL * h / c0)}
         for opts, _ in sides.values():  # compile and cache, untimed

@@ -25,8 +25,9 @@ sys.path.insert(0, str(ROOT / "study"))
 from standing_wave import git_commit  # noqa: E402
 from throughput import once  # noqa: E402
 
-# (scheme, h/dx, CFL): the paper's pairing, each at the CFL number it is run with
-CONFIGS = [("ulph-esdt", 1.35, 1.0), ("delta-plus-sph", 2.0, 1.5), ("delta-plus-sph", 1.35, 1.5)]
+# (scheme, h/dx, CFL): the paper's pairing, each at its default integrator and CFL number
+# (ULPH: Stormer-Verlet at 0.6 since 85d91e0; the stored results before it are RK4 at 1.0)
+CONFIGS = [("ulph-esdt", 1.35, 0.6), ("delta-plus-sph", 2.0, 1.5), ("delta-plus-sph", 1.35, 1.5)]
 C0, PERIOD, DX = 10.0 * math.sqrt(9.81), 0.800308, 0.01
 
 
