@@ -84,8 +84,17 @@ def main():
         b, f = (statistics.median(x["median"] for x in runs[s][k])
                 for k in ("before", "after"))
         bmin, fmin = (min(x["min"] for x in runs[s][k]) for k in ("before", "after"))
-        rows.append({"scene": s, "before_ms": b, "after_ms": f, "ratio": f / b,
-                     "before_min_ms": bmin, "after_min_ms": fmin, "runs": runs[s]})
+        row = {"scene": s, "before_ms": b, "after_ms": f, "ratio": f / b,
+               "before_min_ms": bmin, "after_min_ms": fmin, "runs": runs[s]}
+        # wall seconds per simulated second: the sides may step with different dt (an
+        # integrator or CFL of one side's defaults)
+        dts = {k: runs[s][k][0].get("dt") for k in ("before", "after")}
+        if all(dts.values()):
+            row.update(before_dt=dts["before"], after_dt=dts["after"],
+                       before_s_per_s=b / 1e3 / dts["before"],
+                       after_s_per_s=f / 1e3 / dts["after"])
+            row["ratio_per_s"] = row["after_s_per_s"] / row["before_s_per_s"]
+        rows.append(row)
     data = {"commits": commits, "steps": a.steps, "repeats": a.repeats, "ranks": a.ranks,
             "rows": rows}
     out = ROOT / "study" / "results" / ("redesign_timing" + (f"_{a.tag}" if a.tag else ""))
@@ -93,9 +102,13 @@ def main():
     lines = [f"ms/step, {a.ranks} ranks: the median step of {a.steps}, median over "
              f"{a.repeats} interleaved runs (fastest step in brackets); before = "
              f"{commits['before']}, after = {commits['after']}", "",
-             "| scene | before | after | after / before |", "|---|---|---|---|"]
+             "| scene | before | after | after / before | wall s per simulated s, before "
+             "/ after (dt) | after / before per simulated s |", "|---|---|---|---|---|---|"]
     lines += [f"| {r['scene']} | {r['before_ms']:.1f} ({r['before_min_ms']:.1f}) | "
-              f"{r['after_ms']:.1f} ({r['after_min_ms']:.1f}) | {r['ratio']:.3f} |"
+              f"{r['after_ms']:.1f} ({r['after_min_ms']:.1f}) | {r['ratio']:.3f} | "
+              + (f"{r['before_s_per_s']:.0f} ({r['before_dt']:.3g} s) / "
+                 f"{r['after_s_per_s']:.0f} ({r['after_dt']:.3g} s) | {r['ratio_per_s']:.3f} |"
+                 if "ratio_per_s" in r else " | |")
               for r in rows]
     out.with_suffix(".md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))

@@ -7,7 +7,7 @@
 Uses whichever ``pulph`` is first on PYTHONPATH (so it times an older checkout as well):
 builds the case, compiles, takes 10 untimed steps, then times STEPS steps one by one
 (each between barriers, so the slowest rank sets it) and prints, on rank 0, one JSON line
-with the median and the minimum ms/step.
+with the median and the minimum ms/step and the time step dt [s].
 """
 
 import json
@@ -40,7 +40,7 @@ def main():
         times.append(1e3 * (time.perf_counter() - t0))
     if comm.rank == 0:
         sys.stdout.write(json.dumps({"median": statistics.median(times), "min": min(times),
-                                     "n": sim.n_total}) + "\n")
+                                     "n": sim.n_total, "dt": sim.dt}) + "\n")
 
 
 if __name__ == "__main__":
