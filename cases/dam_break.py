@@ -20,7 +20,7 @@ import math
 from dataclasses import dataclass
 
 from pulph import schemes
-from pulph.case import LATTICES, Case, scheme_param
+from pulph.case import LATTICES, Case, cfl_param, scheme_param
 from pulph.config import ConfigError, param
 from pulph.solids import Solid
 
@@ -37,8 +37,7 @@ class Params:
     h_dx: float = param(2.0, "-", "smoothing length h / dx", lo=1.0, hi=3.0)
     t_end: float = param(1.0, "s", "end time", lo=0.0, lo_open=True)
     scheme: str = scheme_param()
-    cfl: float = param(0.0, "-", "acoustic CFL number; 0 = the scheme's default (1.5 "
-                       "delta-plus-sph, RK4; ULPH 0.6, Stormer-Verlet)", lo=0.0, hi=2.0)
+    cfl: float = cfl_param()
     snapshots: float = param(0.05, "s", "snapshot interval; 0 = start and end", lo=0.0)
     lattice: str = param("hex", "", "initial particle lattice (hex: fitted to the walls; "
                          "square is unstable under pressure at h = 1.35dx)", choices=LATTICES)

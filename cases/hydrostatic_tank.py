@@ -16,7 +16,7 @@ import math
 from dataclasses import dataclass
 
 from pulph import schemes
-from pulph.case import Case, scheme_param
+from pulph.case import Case, cfl_param, scheme_param
 from pulph.config import ConfigError, param
 from pulph.solids import Solid
 
@@ -31,8 +31,7 @@ class Params:
     h_dx: float = param(2.0, "-", "smoothing length h / dx", lo=1.0, hi=3.0)
     tg: float = param(20.0, "-", "end time in units of sqrt(H/g)", lo=0.0, lo_open=True)
     scheme: str = scheme_param()
-    cfl: float = param(0.0, "-", "acoustic CFL number; 0 = the scheme's default (1.5 "
-                       "delta-plus-sph, RK4; ULPH 0.6, Stormer-Verlet)", lo=0.0, hi=2.0)
+    cfl: float = cfl_param()
     sides: str = param("slip", "", "side boundaries", choices=("slip", "noslip", "periodic"))
     lid: bool = param(False, "", "close the tank with a slip lid at 1.5 H (the free surface "
                       "is then found because the water does not fill the box)")

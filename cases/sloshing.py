@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pulph import schemes
-from pulph.case import LATTICES, Case, scheme_param
+from pulph.case import LATTICES, Case, cfl_param, scheme_param
 from pulph.config import ConfigError, param
 
 G = 9.81
@@ -54,8 +54,7 @@ class Params:
     periods: float = param(10.0, "T1", "end time in first natural periods T1",
                            lo=0.0, lo_open=True, hi=1000.0)
     scheme: str = scheme_param()
-    cfl: float = param(0.0, "-", "acoustic CFL number; 0 = the scheme's default (1.5 "
-                       "delta-plus-sph, RK4; ULPH 0.6, Stormer-Verlet)", lo=0.0, hi=2.0)
+    cfl: float = cfl_param()
     lattice: str = param("hex", "", "initial particle lattice", choices=LATTICES)
     samples: int = param(50, "1/T1", "diagnostic samples per natural period", lo=1,
                          hi=10000)

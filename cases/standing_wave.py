@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pulph import schemes
-from pulph.case import LATTICES, Case, scheme_param
+from pulph.case import LATTICES, Case, cfl_param, scheme_param
 from pulph.config import param
 from pulph.reference import dispersion_root, inviscid_omega, linear_ivp
 
@@ -37,9 +37,7 @@ class Params:
                            lo=0.0, lo_open=True, hi=1000.0)
     eps: float = param(0.1, "-", "wave steepness 2A/H", lo=0.0, hi=0.5)
     scheme: str = scheme_param()
-    cfl: float = param(0.0, "-", "acoustic CFL number, dt = cfl h / c0; 0 = the scheme's "
-                       "default (1.5 delta-plus-sph, RK4; ULPH 0.6, Stormer-Verlet)",
-                       lo=0.0, hi=2.0)
+    cfl: float = cfl_param()
     depth: float = param(1.0, "m", "still-water depth H", lo=0.0, lo_open=True)
     length: float = param(2.0, "m", "tank length L (a multiple of the wavelength)",
                           lo=0.0, lo_open=True)

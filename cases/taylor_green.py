@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pulph import schemes
-from pulph.case import LATTICES, Case, scheme_param
+from pulph.case import LATTICES, Case, cfl_param, scheme_param
 from pulph.config import param
 
 RHO0 = 1000.0
@@ -32,8 +32,7 @@ class Params:
     h_dx: float = param(2.0, "-", "smoothing length h / dx", lo=1.0, hi=3.0)
     t_end: float = param(1.0, "s", "end time", lo=0.0, lo_open=True)
     scheme: str = scheme_param()
-    cfl: float = param(0.0, "-", "acoustic CFL number; 0 = the scheme's default", lo=0.0,
-                       hi=2.0)
+    cfl: float = cfl_param()
     lattice: str = param("square", "", "initial particle lattice", choices=LATTICES)
 
 

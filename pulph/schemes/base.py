@@ -128,7 +128,7 @@ class Scheme:
         the measurements found wanting."""
         o = self.options
         if self.integrator_name == "verlet" and step_cfl(o) > VERLET_CFL:
-            return [f"integrator verlet at cfl {o.cfl:g}: it held to cfl {VERLET_CFL:g} "
+            return [f"integrator verlet at cfl {step_cfl(o):g}: it held to cfl {VERLET_CFL:g} "
                     "(at 0.9 the dam break's toe rang and most steps were split; "
                     "docs/method.md §5.1)"]
         return []

@@ -20,6 +20,14 @@ VERLET_CFL = 0.7
 CFL_MIN = 0.05  # a set cfl below this is refused (0 means the integrator's default)
 
 
+def cfl_param(defaults: dict):
+    """The ``cfl`` option of a scheme whose integrators take ``defaults`` (integrator name
+    -> CFL number) when it is 0; the help text names them."""
+    own = ", ".join(f"{k} {v:g}" for k, v in defaults.items())
+    return param(0.0, "-", f"acoustic CFL number, dt = cfl h / c0; 0 = the integrator's "
+                 f"default ({own})", lo=0.0, hi=2.0)
+
+
 @dataclass(frozen=True)
 class Common:
     """Options of every scheme (docs/method.md §2, §3)."""
@@ -29,8 +37,7 @@ class Common:
     CFL_DEFAULTS: ClassVar[dict] = {"rk4": 1.5, "verlet": 0.6}
 
     h_dx: float = param(2.0, "-", "smoothing length over particle spacing", lo=1.0, hi=3.0)
-    cfl: float = param(0.0, "-", "acoustic CFL number, dt = cfl h / c0; 0 = the "
-                       "integrator's default (rk4 1.5, verlet 0.6)", lo=0.0, hi=2.0)
+    cfl: float = cfl_param(CFL_DEFAULTS)
     integrator: str = param("rk4", "", "time integrator: classical Runge-Kutta (4 rate "
                             "evaluations a step) or Stormer-Verlet (2 a step; held to CFL "
                             "0.7; docs/method.md §5.1)", choices=INTEGRATORS)

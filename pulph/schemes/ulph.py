@@ -15,7 +15,7 @@ import numpy as np
 from pulph.config import param
 from pulph.physics import ulph
 from pulph.schemes.base import PARTS, Exchange, Loop, Scheme
-from pulph.schemes.options import INTEGRATORS, Common
+from pulph.schemes.options import INTEGRATORS, Common, cfl_param
 from pulph.state import Field
 
 VISCOUS_FORMS = ("mc", "laplacian")
@@ -31,10 +31,9 @@ class UlphOptions(Common):
     named departures from the paper that the evidence favours (m_iso, shift_flux,
     mass_flux, delta_u), each a switch."""
 
-    CFL_DEFAULTS: ClassVar[dict] = {"rk4": 1.0, "verlet": 0.6}
+    CFL_DEFAULTS: ClassVar[dict] = {"verlet": 0.6, "rk4": 1.0}
 
-    cfl: float = param(0.0, "-", "acoustic CFL number, dt = cfl h / c0; 0 = the "
-                       "integrator's default (verlet 0.6, rk4 1.0)", lo=0.0, hi=2.0)
+    cfl: float = cfl_param(CFL_DEFAULTS)
     integrator: str = param("verlet", "", "time integrator: Stormer-Verlet (2 rate "
                             "evaluations a step; held to CFL 0.7) or classical Runge-Kutta "
                             "(4 a step; docs/method.md §5.1)", choices=INTEGRATORS)
@@ -88,15 +87,13 @@ class UlphEsdt(Scheme):
     def cautions(self):
         if abs(self.options.h_dx - self.tuned_h_dx) < 1e-9:
             return super().cautions()
-        more = []
-        if self.integrator_name == "verlet":
-            more = ["; Stormer-Verlet at CFL 0.6 stopped the a/25 dam break at h = 1.2dx "
-                    "and 2.5dx, where RK4 at 1.0 ended (integrator=rk4; docs/method.md "
-                    "§5.1)"]
+        verlet = ("; Stormer-Verlet at CFL 0.6 stopped the a/25 dam break at h = 1.2dx and "
+                  "2.5dx, where RK4 at 1.0 ended (integrator=rk4; docs/method.md §5.1)"
+                  if self.integrator_name == "verlet" else "")
         return [*super().cautions(),
                 f"the {self.name} defaults are tuned at h = {self.tuned_h_dx:g}dx; at "
                 "h = 1.6dx and 2dx the standing wave's Em error was 20 to 140 times larger "
-                "(docs/method.md, error against cost)" + "".join(more)]
+                "(docs/method.md, error against cost)" + verlet]
 
     def __init__(self, options, scene):
         super().__init__(options, scene)
