@@ -39,7 +39,8 @@ def cfl_param():
     """The ``cfl`` parameter of a case: 0 takes the scheme's default integrator at its own
     CFL number (pulph/schemes/options.py, step_cfl), named here from the registry."""
     own = ", ".join(f"{n} {c.Options.integrator} {schemes.options.step_cfl(c.Options):g}"
-                    for n, c in schemes.REGISTRY.items())
+                    for n, c in schemes.REGISTRY.items()
+                    if hasattr(c.Options, "integrator"))  # schemes from outside may not
     return param(0.0, "-", f"acoustic CFL number, dt = cfl h / c0; 0 = the scheme's "
                  f"default ({own})", lo=0.0, hi=2.0)
 
