@@ -75,8 +75,8 @@ class StormerVerlet:
 
     Two evaluations a step, each of the half of the rates it uses (``rates(stage, y,
     part)``, part "momentum" at stage 0, "continuity" at stage 1); stage 1's c is the next
-    step's c_0 (carried: float64[n, 4] of du_x, du_y [m/s], drho/dt [kg/m^3/s], dm/dt
-    [kg/m/s]). For the acoustic pair (rho, u) the step is symplectic: stable for
+    step's c_0 (carried: float64[n, d + 2] of du_x, du_y[, du_z] [m/s], drho/dt
+    [kg/m^3/s], dm/dt [kg/m/s]). For the acoustic pair (rho, u) the step is symplectic: stable for
     omega dt < 2 (RK4: 2.8 with four evaluations).
     """
 
@@ -92,14 +92,15 @@ class StormerVerlet:
         return np.column_stack([k[0] - vel, k[2], dm])
 
     def step(self, y0, rates, dt, carried):
-        """(y1, carried at y1): ``y0`` = (pos, vel, rho, mass), ``carried`` float64[n, 4]
+        """(y1, carried at y1): ``y0`` = (pos, vel, rho, mass), ``carried`` float64[n, d + 2]
         at y0 (StormerVerlet.carried_from the rates at y0 for a first step). y0 and
         carried are not modified; a None mass rate keeps the y0 masses."""
         pos0, vel0, rho0, m0 = y0
+        d = pos0.shape[1]  # the dimension: du takes the first d columns
         h = 0.5 * dt
-        pos_h = pos0 + h * (vel0 + carried[:, 0:2])
-        rho_h = rho0 + h * carried[:, 2]
-        m_h = m0 + h * carried[:, 3]  # dm/dt = 0 where the masses do not evolve
+        pos_h = pos0 + h * (vel0 + carried[:, 0:d])
+        rho_h = rho0 + h * carried[:, d]
+        m_h = m0 + h * carried[:, d + 1]  # dm/dt = 0 where the masses do not evolve
         k = rates(0, (pos_h, vel0, rho_h, m_h), "momentum")
         vel1 = vel0 + dt * k[1]
         pos1 = pos_h + h * (vel1 + (k[0] - vel0))

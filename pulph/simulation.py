@@ -421,17 +421,17 @@ class Simulation:
             if np.any(bad):
                 i = int(np.flatnonzero(bad)[0])
                 msg = (f"unstable at t={self.t:.6g} s (step {self.step_count}): particle "
-                       f"id {self.ids[i]} at ({self.pos[i, 0]:.4g}, {self.pos[i, 1]:.4g}) m has "
-                       f"rho={self.rho[i]:.6g} kg/m^3, mass {self.mass[i]:.4g} kg/m and moved "
+                       f"id {self.ids[i]} at {_point(self.pos[i], '.4g')} m has "
+                       f"rho={self.rho[i]:.6g} kg/m^3, mass {self.mass[i]:.4g} "
+                       f"{'kg/m' if self.dim == 2 else 'kg'} and moved "
                        f"{disp[i]:.3g} m in one step (at most {limit:.3g} m, half the "
                        f"neighbour skin; the case's mach={self.case.mach:g} bounds it)")
         rows, sides = crossed_walls(self.case.box, self.pos)
         if msg is None and len(rows):
             i = int(rows[0])
             msg = (f"particle id {self.ids[i]} crossed the {sides[0]} wall in step "
-                   f"{self.step_count} (t={self.t:.6g} s): from ({p0[i, 0]:.4g}, "
-                   f"{p0[i, 1]:.4g}) m to ({self.pos[i, 0]:.4g}, {self.pos[i, 1]:.4g}) m at "
-                   f"({self.vel[i, 0]:.3g}, {self.vel[i, 1]:.3g}) m/s"
+                   f"{self.step_count} (t={self.t:.6g} s): from {_point(p0[i], '.4g')} m to "
+                   f"{_point(self.pos[i], '.4g')} m at {_point(self.vel[i], '.3g')} m/s"
                    + (f"; {len(rows)} particles crossed in this step" if len(rows) > 1
                       else ""))
         verdict = first_error(self.comm, msg)
@@ -504,3 +504,8 @@ class Simulation:
         """Collective: all particles on every rank, sorted by id (tests, small runs)."""
         return gather_by_id(self.comm, self.ids, pos=self.wrapped_pos(), vel=self.vel,
                             rho=self.rho, mass=self.mass)
+
+
+def _point(v, fmt):
+    """A position or velocity of any dimension as "(x, y[, z])"."""
+    return "(" + ", ".join(format(float(c), fmt) for c in v) + ")"

@@ -12,9 +12,9 @@ mass       float64[N]    kg/m   particle mass per metre of span (fixed unless th
                                 ULPH mass flux is on); in 3-D kg
 pressure   float64[N]    Pa     p = c0^2 (rho - rho0)
 class      int8[N]       -      0 inner, 1 free-surface vicinity, 2 free surface
-rates      float64[N,4]  mixed  only with the Stormer-Verlet integrator: the rates it
-                                carries to the next step (shifting velocity du, dv
-                                [m/s], drho/dt [kg/m3/s], dm/dt [kg/m/s])
+rates      float64[N,k]  mixed  only with the Stormer-Verlet integrator: the rates it
+                                carries to the next step, k = d + 2 (shifting velocity
+                                du, dv[, dw] [m/s], drho/dt [kg/m3/s], dm/dt [kg/m/s])
 =========  ============  =====  ===========================================
 
 Root attributes: ``time`` [s], ``step``, ``config`` (JSON). Files are written under a
@@ -52,7 +52,8 @@ FIELDS = {
 }
 # written when given, read and verified when present (an integrator's carried rates)
 OPTIONAL = {
-    "rates": ("mixed", "carried rates: du, dv [m/s], drho/dt [kg/m^3/s], dm/dt [kg/m/s]"),
+    "rates": ("mixed", "carried rates: du, dv[, dw] [m/s], drho/dt [kg/m^3/s], "
+              "dm/dt [kg/m/s]"),
 }
 
 

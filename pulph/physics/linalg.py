@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from pulph.jit import kernel
 
 
@@ -52,3 +54,68 @@ def sym3_inverse(axx, axy, axz, ayy, ayz, azz, floor):
     inv = 1.0 / det
     return (cxx * inv, cxy * inv, cxz * inv, (axx * azz - axz * axz) * inv,
             (axy * axz - axx * ayz) * inv, (axx * ayy - axy * axy) * inv)
+
+
+@kernel
+def sym3_clamp_eigenvalues(axx, axy, axz, ayy, ayz, azz, lam_min):
+    """The symmetric 3x3 matrix with every eigenvalue raised to at least ``lam_min``
+    (the 3-D form of ulph.clamp_eigenvalues), its eigenvectors kept.
+
+    The eigenvectors come from cyclic Jacobi rotations (at most 12 sweeps; a sweep
+    squares the off-diagonal part once it is small, so 4 or 5 reach round-off): the
+    closed form of sym3_min_eig gives the eigenvalues, but its eigenvectors are unstable
+    where two eigenvalues are close, which a thin film's M has (two in-plane moments
+    alike, one small). A matrix whose eigenvalues are all >= lam_min is returned as it is.
+    """
+    if not (sym3_min_eig(axx, axy, axz, ayy, ayz, azz) < lam_min):
+        return axx, axy, axz, ayy, ayz, azz
+    a = np.empty((3, 3))
+    a[0, 0] = axx
+    a[0, 1] = axy
+    a[0, 2] = axz
+    a[1, 0] = axy
+    a[1, 1] = ayy
+    a[1, 2] = ayz
+    a[2, 0] = axz
+    a[2, 1] = ayz
+    a[2, 2] = azz
+    v = np.eye(3)
+    scale = abs(axx) + abs(ayy) + abs(azz)
+    for _ in range(12):
+        off = a[0, 1] * a[0, 1] + a[0, 2] * a[0, 2] + a[1, 2] * a[1, 2]
+        if not (off > 1e-30 * scale * scale):
+            break
+        for p in range(2):
+            for q in range(p + 1, 3):
+                if a[p, q] == 0.0:
+                    continue
+                theta = (a[q, q] - a[p, p]) / (2.0 * a[p, q])
+                t = math.copysign(1.0, theta) / (abs(theta) + math.sqrt(theta * theta + 1.0))
+                c = 1.0 / math.sqrt(t * t + 1.0)
+                s = t * c
+                for k in range(3):  # A <- A J (columns p, q)
+                    akp = a[k, p]
+                    akq = a[k, q]
+                    a[k, p] = c * akp - s * akq
+                    a[k, q] = s * akp + c * akq
+                for k in range(3):  # A <- J^T A (rows p, q)
+                    apk = a[p, k]
+                    aqk = a[q, k]
+                    a[p, k] = c * apk - s * aqk
+                    a[q, k] = s * apk + c * aqk
+                for k in range(3):  # V <- V J
+                    vkp = v[k, p]
+                    vkq = v[k, q]
+                    v[k, p] = c * vkp - s * vkq
+                    v[k, q] = s * vkp + c * vkq
+    out = np.zeros(6)
+    for e in range(3):
+        lam = max(a[e, e], lam_min)
+        x, y, z = v[0, e], v[1, e], v[2, e]
+        out[0] += lam * x * x
+        out[1] += lam * x * y
+        out[2] += lam * x * z
+        out[3] += lam * y * y
+        out[4] += lam * y * z
+        out[5] += lam * z * z
+    return out[0], out[1], out[2], out[3], out[4], out[5]

@@ -48,9 +48,10 @@ from collections import namedtuple
 import numpy as np
 
 from pulph.jit import kernel, loop, prange
-from pulph.physics.deltaplus import K_VISC_2D, limit
+from pulph.physics.deltaplus import K_VISC_2D, K_VISC_3D, limit, limit3
 from pulph.physics.freesurface import FREE, INNER, VICINITY, surface_pair, surface_test
-from pulph.physics.kernel import f_c2, w_c2, w_c2_r
+from pulph.physics.kernel import f_c2, kernels, w_c2, w_c2_r
+from pulph.physics.linalg import sym3_clamp_eigenvalues, sym3_inverse
 
 M_FLOOR = 1e-3  # splashed-particle guard: diagonal entries >= M_FLOOR * M_ref
 
@@ -102,7 +103,7 @@ Matrices = namedtuple("Matrices", "minv minv_full mdiag")
 # m_prime : Eq. 5's diagonal M' on free-surface and vicinity rows; iso : m_iso > 0;
 # detect : the free-surface detection's sums in the same pass (needs m_prime off: M' reads
 # the classes the detection leads to)
-MomentTerms = namedtuple("MomentTerms", "m_prime iso detect", defaults=(False,))
+MomentTerms = namedtuple("MomentTerms", "m_prime iso detect dim", defaults=(False, 2))
 # the detection's outputs (freesurface.detect_free_surface): lam float64[n],
 # normal float64[n, 2], is_free int8[n]
 SurfaceOut = namedtuple("SurfaceOut", "lam normal is_free")
@@ -115,31 +116,38 @@ def moments_loop(terms: MomentTerms):
     M_PRIME = bool(terms.m_prime)
     ISO = bool(terms.iso)
     DETECT = bool(terms.detect)
+    D3 = terms.dim == 3
     if DETECT and M_PRIME:
         raise ValueError("M' reads the classes: the detection cannot share its pass")
+    if DETECT and D3:
+        raise ValueError("the detection shares the moments' pass in 2-D only")
+    w_r = kernels(terms.dim)[2]
+    DIM = float(terms.dim)
 
     @loop
     def moments(pairs, st, cls, m_ref, m_iso, eig_min, tr_min, out, surf):
         """M_i^-1 (M'_i^-1 for free-surface and vicinity rows with m_prime), the operator
-        matrix A_i and the mean diagonal of M_i (docs/method.md §2.2, §2.3).
+        matrix A_i and the mean diagonal of M_i (docs/method.md §2.2, §2.3, §9).
 
         pairs : groups.Pairs; st : groups.Particles (pos, rho, mass read); cls int8[n].
-        m_ref : reference moment (5/18) h^2 [m^2] for the splashed-particle floor.
+        m_ref : a full support's second moment along any direction, (5/18) h^2 in 2-D,
+        (4/15) h^2 in 3-D [m^2], the unit of the bounds and of the splashed-particle floor.
         eig_min : lower bound of M_i's eigenvalues as a fraction of m_ref (0 = none;
-        clamp_eigenvalues).
-        tr_min : t, the trace bound as a fraction of a full support's 2 m_ref (0 = none).
-        M_i with tr M_i = T < 2 t m_ref (a particle with few neighbours all round: a jet's
-        tip, a droplet) is scaled by (4 t m_ref - T) / T, to the trace reflected about the
-        bound; its shape and so its directions are kept, tr M_i >= 2 t m_ref after it,
+        clamp_eigenvalues, linalg.sym3_clamp_eigenvalues).
+        tr_min : t, the trace bound as a fraction of a full support's d m_ref (0 = none).
+        M_i with tr M_i = T < d t m_ref (a particle with few neighbours all round: a jet's
+        tip, a droplet) is scaled by (2 d t m_ref - T) / T, to the trace reflected about
+        the bound; its shape and so its directions are kept, tr M_i >= d t m_ref after it,
         and the fewer the neighbours the weaker the operator.
         m_iso : theta in [0, 1], the operator matrix is A_i = (1 - theta) M_i^-1
-        + theta (2 / tr M_i) I. theta = 0 is Eq. 4 as printed; the anisotropic part of
+        + theta (d / tr M_i) I. theta = 0 is Eq. 4 as printed; the anisotropic part of
         M_i^-1 makes the pair force non-central, and at h = 1.35dx it lets the
         near-surface lattice disorder grow without a density response; theta = 1 is the
         scalar (CSPM-like) correction, central but not exact for linear fields. Both the
         pressure gradient and the divergence use A, so the pair stays energy-conjugate.
-        out : Matrices, float64[n, 3], float64[n, 3], float64[n] written on owned rows.
-        surf : SurfaceOut, written on owned rows with ``detect`` (Marrone's test of
+        out : Matrices, float64[n, 3] (xx, xy, yy) or in 3-D float64[n, 6] (xx, xy, xz,
+        yy, yz, zz), the same for minv_full, and float64[n], written on owned rows.
+        surf : SurfaceOut, written on owned rows with ``detect`` (2-D: Marrone's test of
         freesurface.detect_free_surface from the same pairs: B_i and sum grad W V, and
         bitwise its result); not touched without.
         """
@@ -153,6 +161,9 @@ def moments_loop(terms: MomentTerms):
             mxx = 0.0
             mxy = 0.0
             myy = 0.0
+            mxz = 0.0
+            myz = 0.0
+            mzz = 0.0
             bxx = 0.0
             bxy = 0.0
             byy = 0.0
@@ -162,13 +173,21 @@ def moments_loop(terms: MomentTerms):
                 j = index[k]
                 dx = pos[j, 0] - pos[i, 0]
                 dy = pos[j, 1] - pos[i, 1]
-                r = math.sqrt(dx * dx + dy * dy)
+                if D3:
+                    dz = pos[j, 2] - pos[i, 2]
+                    r = math.sqrt(dx * dx + dy * dy + dz * dz)
+                else:
+                    r = math.sqrt(dx * dx + dy * dy)
                 if r >= rad2:
                     continue
-                wv = w_c2_r(r, h, inv_h) * mass[j] / rho[j]
+                wv = w_r(r, h, inv_h) * mass[j] / rho[j]
                 mxx += wv * dx * dx
                 mxy += wv * dx * dy
                 myy += wv * dy * dy
+                if D3:
+                    mxz += wv * dx * dz
+                    myz += wv * dy * dz
+                    mzz += wv * dz * dz
                 if DETECT:  # the detection's sums, as detect_free_surface makes them
                     bxx, bxy, byy, gx, gy = surface_pair(
                         bxx, bxy, byy, gx, gy, f_c2(r, h) * mass[j] / rho[j], dx, dy)
@@ -176,34 +195,70 @@ def moments_loop(terms: MomentTerms):
                 surface_test(i, start, index, pos, h, bxx, bxy, byy, gx, gy, surf.lam,
                              surf.normal, surf.is_free)
             if eig_min > 0.0:
-                mxx, mxy, myy = clamp_eigenvalues(mxx, mxy, myy, eig_min * m_ref)
+                if D3:
+                    mxx, mxy, mxz, myy, myz, mzz = sym3_clamp_eigenvalues(
+                        mxx, mxy, mxz, myy, myz, mzz, eig_min * m_ref)
+                else:
+                    mxx, mxy, myy = clamp_eigenvalues(mxx, mxy, myy, eig_min * m_ref)
             if tr_min > 0.0:  # a support with too few neighbours all round: scale M up
-                tr = mxx + myy
-                if tr < 2.0 * tr_min * m_ref and tr > 0.0:
+                tr = mxx + myy + mzz if D3 else mxx + myy
+                if tr < DIM * tr_min * m_ref and tr > 0.0:
                     # reflected about the bound: the fewer the neighbours, the more, and
                     # continuous at the bound (docs/method.md §2.2)
-                    sc = (4.0 * tr_min * m_ref - tr) / tr
+                    sc = (2.0 * DIM * tr_min * m_ref - tr) / tr
                     mxx *= sc
                     mxy *= sc
                     myy *= sc
-            mdiag[i] = 0.5 * (mxx + myy)
-            a, b, c = inverse_sym2(mxx, mxy, myy, floor)
-            minv_full[i, 0] = a
-            minv_full[i, 1] = b
-            minv_full[i, 2] = c
-            if M_PRIME and cls[i] != INNER:  # Eq. 5: the diagonal matrix near the surface
-                mxy = 0.0
-                mxx = max(mxx, floor)
-                myy = max(myy, floor)
+                    if D3:
+                        mxz *= sc
+                        myz *= sc
+                        mzz *= sc
+            if D3:
+                mdiag[i] = (mxx + myy + mzz) / 3.0
+                a, b, c, d, e, f = sym3_inverse(mxx, mxy, mxz, myy, myz, mzz, floor)
+                minv_full[i, 0] = a
+                minv_full[i, 1] = b
+                minv_full[i, 2] = c
+                minv_full[i, 3] = d
+                minv_full[i, 4] = e
+                minv_full[i, 5] = f
+                if M_PRIME and cls[i] != INNER:  # Eq. 5 near the surface
+                    a, b, c, d, e, f = sym3_inverse(max(mxx, floor), 0.0, 0.0,
+                                                    max(myy, floor), 0.0, max(mzz, floor),
+                                                    floor)
+                if ISO:
+                    s_iso = 3.0 / max(mxx + myy + mzz, 3.0 * floor)
+                    a = (1.0 - m_iso) * a + m_iso * s_iso
+                    b = (1.0 - m_iso) * b
+                    c = (1.0 - m_iso) * c
+                    d = (1.0 - m_iso) * d + m_iso * s_iso
+                    e = (1.0 - m_iso) * e
+                    f = (1.0 - m_iso) * f + m_iso * s_iso
+                minv[i, 0] = a
+                minv[i, 1] = b
+                minv[i, 2] = c
+                minv[i, 3] = d
+                minv[i, 4] = e
+                minv[i, 5] = f
+            else:
+                mdiag[i] = 0.5 * (mxx + myy)
                 a, b, c = inverse_sym2(mxx, mxy, myy, floor)
-            if ISO:
-                s_iso = 2.0 / max(mxx + myy, 2.0 * floor)
-                a = (1.0 - m_iso) * a + m_iso * s_iso
-                b = (1.0 - m_iso) * b
-                c = (1.0 - m_iso) * c + m_iso * s_iso
-            minv[i, 0] = a
-            minv[i, 1] = b
-            minv[i, 2] = c
+                minv_full[i, 0] = a
+                minv_full[i, 1] = b
+                minv_full[i, 2] = c
+                if M_PRIME and cls[i] != INNER:  # Eq. 5: the diagonal matrix near the surface
+                    mxy = 0.0
+                    mxx = max(mxx, floor)
+                    myy = max(myy, floor)
+                    a, b, c = inverse_sym2(mxx, mxy, myy, floor)
+                if ISO:
+                    s_iso = 2.0 / max(mxx + myy, 2.0 * floor)
+                    a = (1.0 - m_iso) * a + m_iso * s_iso
+                    b = (1.0 - m_iso) * b
+                    c = (1.0 - m_iso) * c + m_iso * s_iso
+                minv[i, 0] = a
+                minv[i, 1] = b
+                minv[i, 2] = c
 
     return moments
 
@@ -266,29 +321,53 @@ def pair_matrix(minv, i, j, esdt):
     return minv[i, 0], minv[i, 1], minv[i, 2]
 
 
-@loop
-def esdt_rows(pairs, pos, cls, esdt_row):
-    """Rows that take the inner (ESDT) branch of Eq. 6, once per step (docs/method.md
-    §2.5): i and all its neighbours within 2h INNER (cls valid on every row).
+@kernel
+def pair_matrix3(minv, i, j, esdt):
+    """pair_matrix in 3-D: (xx, xy, xz, yy, yz, zz)."""
+    if esdt:
+        return (0.5 * (minv[i, 0] + minv[j, 0]), 0.5 * (minv[i, 1] + minv[j, 1]),
+                0.5 * (minv[i, 2] + minv[j, 2]), 0.5 * (minv[i, 3] + minv[j, 3]),
+                0.5 * (minv[i, 4] + minv[j, 4]), 0.5 * (minv[i, 5] + minv[j, 5]))
+    return minv[i, 0], minv[i, 1], minv[i, 2], minv[i, 3], minv[i, 4], minv[i, 5]
 
-    esdt_row : int8[n_own] out, 1 for the ESDT branch. An inner row next to the vicinity
-    layer gets 0: its neighbours' truncated supports bias the ESDT sum, so it takes the
-    short-range branch (with l_i = inf).
-    """
-    start, index, h = pairs.start, pairs.index, pairs.h
-    rad2sq = 4.0 * h * h
-    for i in prange(pairs.n_own):
-        ok = 1 if cls[i] == INNER else 0
-        if ok:
-            for k in range(start[i], start[i + 1]):
-                j = index[k]
-                if cls[j] != INNER:
-                    ddx = pos[j, 0] - pos[i, 0]
-                    ddy = pos[j, 1] - pos[i, 1]
-                    if ddx * ddx + ddy * ddy < rad2sq:
-                        ok = 0
-                        break
-        esdt_row[i] = ok
+
+@functools.cache
+def esdt_rows_loop(dim: int):
+    """The ESDT rows' loop compiled for ``dim`` (2 or 3)."""
+    D3 = dim == 3
+
+    @loop
+    def esdt_rows(pairs, pos, cls, esdt_row):
+        """Rows that take the inner (ESDT) branch of Eq. 6, once per step (docs/method.md
+        §2.5): i and all its neighbours within 2h INNER (cls valid on every row).
+
+        esdt_row : int8[n_own] out, 1 for the ESDT branch. An inner row next to the vicinity
+        layer gets 0: its neighbours' truncated supports bias the ESDT sum, so it takes the
+        short-range branch (with l_i = inf).
+        """
+        start, index, h = pairs.start, pairs.index, pairs.h
+        rad2sq = 4.0 * h * h
+        for i in prange(pairs.n_own):
+            ok = 1 if cls[i] == INNER else 0
+            if ok:
+                for k in range(start[i], start[i + 1]):
+                    j = index[k]
+                    if cls[j] != INNER:
+                        ddx = pos[j, 0] - pos[i, 0]
+                        ddy = pos[j, 1] - pos[i, 1]
+                        d2 = ddx * ddx + ddy * ddy
+                        if D3:
+                            ddz = pos[j, 2] - pos[i, 2]
+                            d2 += ddz * ddz
+                        if d2 < rad2sq:
+                            ok = 0
+                            break
+            esdt_row[i] = ok
+
+    return esdt_rows
+
+
+esdt_rows = esdt_rows_loop(2)
 
 
 CHI_TABLE = 4096  # intervals of q = r/h in [0, 2] for the tabulated chi of Eq. 7
@@ -324,7 +403,8 @@ Surface = namedtuple("Surface", "cls dist_free esdt_row")
 # esdt : the ESDT pair matrix; gradrho : <grad rho> (the density diffusion reads it);
 # gradu : <grad u> (the velocity diffusion reads it); shifting : du of Eq. 6;
 # vicinity_chi : vicinity rows shifted by Eq. 6's short-range formula (else not at all)
-PrepareTerms = namedtuple("PrepareTerms", "esdt gradrho gradu shifting vicinity_chi")
+PrepareTerms = namedtuple("PrepareTerms", "esdt gradrho gradu shifting vicinity_chi dim",
+                          defaults=(2,))
 # umax : shifting velocity scale U [m/s]; cap : |du| <= cap * umax when cap > 0
 PrepareCoefs = namedtuple("PrepareCoefs", "umax cap")
 # gradrho float64[n, 2] [kg/m^4], du float64[n, 2] [m/s], gradu float64[n, 4]
@@ -340,6 +420,8 @@ def prepare_loop(terms: PrepareTerms):
     GRADU = bool(terms.gradu)
     SHIFTING = bool(terms.shifting)
     VICINITY_CHI = bool(terms.vicinity_chi)
+    D3 = terms.dim == 3
+    w_r = kernels(terms.dim)[2]
 
     @loop
     def prepare(pairs, st, mats, surf, chi_tab, c, out):
@@ -349,7 +431,8 @@ def prepare_loop(terms: PrepareTerms):
 
         mats : Matrices (minv valid on every row; minv_full on owned rows, the matrix of
         <grad rho> and <grad u>, exact for linear fields). surf : Surface. chi_tab :
-        chi_table(h, dx, R, n). c : PrepareCoefs. out : PrepareOut.
+        chi_table(h, dx, R, n). c : PrepareCoefs. out : PrepareOut (in 3-D gradrho and du
+        float64[n, 3], gradu float64[n, 9], du_a/dx_b at 3a + b).
         An INNER row with esdt_row 0 takes the short-range branch of Eq. 6.
         """
         start, index, h = pairs.start, pairs.index, pairs.h
@@ -361,12 +444,26 @@ def prepare_loop(terms: PrepareTerms):
         rad2 = 2.0 * h
         inv_h = 1.0 / h
         for i in prange(pairs.n_own):
-            axx = minv[i, 0]
-            axy = minv[i, 1]
-            ayy = minv[i, 2]
-            fxx = minv_full[i, 0]
-            fxy = minv_full[i, 1]
-            fyy = minv_full[i, 2]
+            if D3:  # (xx, xy, xz, yy, yz, zz)
+                axx = minv[i, 0]
+                axy = minv[i, 1]
+                axz = minv[i, 2]
+                ayy = minv[i, 3]
+                ayz = minv[i, 4]
+                azz = minv[i, 5]
+                fxx = minv_full[i, 0]
+                fxy = minv_full[i, 1]
+                fxz = minv_full[i, 2]
+                fyy = minv_full[i, 3]
+                fyz = minv_full[i, 4]
+                fzz = minv_full[i, 5]
+            else:
+                axx = minv[i, 0]
+                axy = minv[i, 1]
+                ayy = minv[i, 2]
+                fxx = minv_full[i, 0]
+                fxy = minv_full[i, 1]
+                fyy = minv_full[i, 2]
             sx = 0.0
             sy = 0.0
             shx = 0.0
@@ -375,6 +472,13 @@ def prepare_loop(terms: PrepareTerms):
             g1 = 0.0
             g2 = 0.0
             g3 = 0.0
+            sz = 0.0
+            shz = 0.0
+            g4 = 0.0
+            g5 = 0.0
+            g6 = 0.0
+            g7 = 0.0
+            g8 = 0.0
             ci = cls[i]
             li = dist_free[i]
             if ci == INNER and esdt_row[i] == 0:
@@ -386,11 +490,51 @@ def prepare_loop(terms: PrepareTerms):
                 j = index[k]
                 dx = pos[j, 0] - pos[i, 0]
                 dy = pos[j, 1] - pos[i, 1]
-                r = math.sqrt(dx * dx + dy * dy)
+                if D3:
+                    dz = pos[j, 2] - pos[i, 2]
+                    r = math.sqrt(dx * dx + dy * dy + dz * dz)
+                else:
+                    r = math.sqrt(dx * dx + dy * dy)
                 if r >= rad2:
                     continue
-                w = w_c2_r(r, h, inv_h)
+                w = w_r(r, h, inv_h)
                 wv = w * mass[j] / rho[j]
+                if D3:  # the full and the operator matrix times r_ji
+                    ex = wv * (fxx * dx + fxy * dy + fxz * dz)
+                    ey = wv * (fxy * dx + fyy * dy + fyz * dz)
+                    ez = wv * (fxz * dx + fyz * dy + fzz * dz)
+                    if GRADRHO:
+                        drho = rho[j] - rho[i]
+                        sx += drho * ex
+                        sy += drho * ey
+                        sz += drho * ez
+                    if GRADU:
+                        dux = vel[j, 0] - vel[i, 0]
+                        duy = vel[j, 1] - vel[i, 1]
+                        duz = vel[j, 2] - vel[i, 2]
+                        g0 += dux * ex
+                        g1 += dux * ey
+                        g2 += dux * ez
+                        g3 += duy * ex
+                        g4 += duy * ey
+                        g5 += duy * ez
+                        g6 += duz * ex
+                        g7 += duz * ey
+                        g8 += duz * ez
+                    if SHIFTING:
+                        chi = chi_lookup(chi_tab, r, h)
+                        if ci == INNER:
+                            bxx, bxy, bxz, byy, byz, bzz = pair_matrix3(minv, i, j, ESDT)
+                            q = wv * (1.0 + chi)
+                            shx += q * (bxx * dx + bxy * dy + bxz * dz)
+                            shy += q * (bxy * dx + byy * dy + byz * dz)
+                            shz += q * (bxz * dx + byz * dy + bzz * dz)
+                        elif short and r < li:
+                            q = wv * chi
+                            shx += q * (axx * dx + axy * dy + axz * dz)
+                            shy += q * (axy * dx + ayy * dy + ayz * dz)
+                            shz += q * (axz * dx + ayz * dy + azz * dz)
+                    continue
                 if GRADRHO:
                     drho = rho[j] - rho[i]
                     sx += wv * drho * (fxx * dx + fxy * dy)
@@ -416,15 +560,36 @@ def prepare_loop(terms: PrepareTerms):
             if GRADRHO:
                 gradrho[i, 0] = sx
                 gradrho[i, 1] = sy
+                if D3:
+                    gradrho[i, 2] = sz
             if GRADU:
-                gradu[i, 0] = g0
-                gradu[i, 1] = g1
-                gradu[i, 2] = g2
-                gradu[i, 3] = g3
+                if D3:
+                    gradu[i, 0] = g0
+                    gradu[i, 1] = g1
+                    gradu[i, 2] = g2
+                    gradu[i, 3] = g3
+                    gradu[i, 4] = g4
+                    gradu[i, 5] = g5
+                    gradu[i, 6] = g6
+                    gradu[i, 7] = g7
+                    gradu[i, 8] = g8
+                else:
+                    gradu[i, 0] = g0
+                    gradu[i, 1] = g1
+                    gradu[i, 2] = g2
+                    gradu[i, 3] = g3
             if SHIFTING:
                 if ci == FREE or (not VICINITY_CHI and cls[i] == VICINITY):
                     du[i, 0] = 0.0
                     du[i, 1] = 0.0
+                    if D3:
+                        du[i, 2] = 0.0
+                elif D3:
+                    ux, uy, uz = limit3(-umax * 2.0 * h * shx, -umax * 2.0 * h * shy,
+                                        -umax * 2.0 * h * shz, c.cap * umax)
+                    du[i, 0] = ux
+                    du[i, 1] = uy
+                    du[i, 2] = uz
                 else:
                     ux, uy = limit(-umax * 2.0 * h * shx, -umax * 2.0 * h * shy,
                                    c.cap * umax)
@@ -474,8 +639,8 @@ RatesIn = namedtuple("RatesIn", "du gradrho gradu cls rho_src")
 # evaluation uses, "momentum" (acc) or "continuity" (drho_dt, dm_dt); the other outputs
 # are left as they are
 RatesTerms = namedtuple("RatesTerms", "viscous diffusion shifting u_div_du sum_form diag_div "
-                        "esdt velocity_diffusion mass_flux grad_full part",
-                        defaults=(False, "all"))
+                        "esdt velocity_diffusion mass_flux grad_full part dim",
+                        defaults=(False, "all", 2))
 # c0 [m/s], rho0 [kg/m^3], delta [-], mu [Pa s], delta_u [-]
 # vol_bound : the mass flux's volume bound b (volume_limiter; 0 = none); v0 = dx0^2 [m^2]
 RatesCoefs = namedtuple("RatesCoefs", "c0 rho0 delta mu delta_u vol_bound v0")
@@ -504,6 +669,9 @@ def rates_loop(terms: RatesTerms):
     ESDT = 1 if terms.esdt else 0
     VEL_DIFF = bool(terms.velocity_diffusion) and MOM
     MASS_FLUX = bool(terms.mass_flux) and SHIFTING and CONT
+    D3 = terms.dim == 3
+    w_r = kernels(terms.dim)[2]
+    K_VISC = K_VISC_3D if D3 else K_VISC_2D
 
     @loop
     def rates(pairs, st, mats, f, c, out):
@@ -511,7 +679,9 @@ def rates_loop(terms: RatesTerms):
         flux (docs/method.md §2.6-§2.9).
 
         mats : Matrices (minv valid on every row, mdiag on owned rows); f : RatesIn, valid
-        on every row where the variant reads it; c : RatesCoefs; out : RatesOut.
+        on every row where the variant reads it; c : RatesCoefs; out : RatesOut. In 3-D
+        the matrices have six columns (xx, xy, xz, yy, yz, zz), gradu nine, and the
+        vectors three (module docstring; the same statements with a z term).
 
         Eq. 9's fluxes <div(rho du)>, <div(u (x) du)>: the sum form as printed, or the
         difference form (j - i): the sum form's 2 rho_i du_i . sum_j W Mbar r_ji V_j is a
@@ -544,15 +714,31 @@ def rates_loop(terms: RatesTerms):
             pi_ = c2 * (rhoi - rho0)
             vol_i = mass[i] / rhoi * inv_v0  # row i's volume over dx0^2 (volume_limiter)
             inv_rhoi = 1.0 / rhoi  # multiplied per pair: a division costs several multiplies
-            kmu_i = K_VISC_2D * mu * inv_rhoi
+            kmu_i = K_VISC * mu * inv_rhoi
             uix = vel[i, 0]
             uiy = vel[i, 1]
             dix = du[i, 0]
             diy = du[i, 1]
+            uiz = 0.0
+            diz = 0.0
+            dxz = 0.0
+            dyz = 0.0
+            dzz = 0.0
+            if D3:
+                uiz = vel[i, 2]
+                diz = du[i, 2]
             if DIAG_DIV:
                 dxx = 1.0 / mdiag[i]
                 dxy = 0.0
                 dyy = dxx
+                dzz = dxx
+            elif D3:
+                dxx = minv[i, 0]
+                dxy = minv[i, 1]
+                dxz = minv[i, 2]
+                dyy = minv[i, 3]
+                dyz = minv[i, 4]
+                dzz = minv[i, 5]
             else:
                 dxx = minv[i, 0]
                 dxy = minv[i, 1]
@@ -566,17 +752,108 @@ def rates_loop(terms: RatesTerms):
             ay = 0.0
             lap_x = 0.0
             lap_y = 0.0
+            az = 0.0
+            lap_z = 0.0
             for k in range(start[i], start[i + 1]):
                 j = index[k]
                 dx = pos[j, 0] - pos[i, 0]
                 dy = pos[j, 1] - pos[i, 1]
+                if D3:
+                    dz = pos[j, 2] - pos[i, 2]
+                    r2 = dx * dx + dy * dy + dz * dz
+                    r = math.sqrt(r2)
+                    if r >= rad2 or r2 == 0.0:
+                        continue
+                    inv_r2 = 1.0 / r2
+                    vol_j = mass[j] / rho[j]
+                    wv = w_r(r, h, inv_h) * vol_j
+                    ujx = vel[j, 0]
+                    ujy = vel[j, 1]
+                    ujz = vel[j, 2]
+                    ex = dxx * dx + dxy * dy + dxz * dz
+                    ey = dxy * dx + dyy * dy + dyz * dz
+                    ez = dxz * dx + dyz * dy + dzz * dz
+                    if CONT:
+                        div_u += wv * ((ujx - uix) * ex + (ujy - uiy) * ey + (ujz - uiz) * ez)
+                    if MOM:
+                        pj = c2 * (rho[j] - rho0)
+                        px = (pi_ * (pmat[i, 0] * dx + pmat[i, 1] * dy + pmat[i, 2] * dz)
+                              + pj * (pmat[j, 0] * dx + pmat[j, 1] * dy + pmat[j, 2] * dz))
+                        py = (pi_ * (pmat[i, 1] * dx + pmat[i, 3] * dy + pmat[i, 4] * dz)
+                              + pj * (pmat[j, 1] * dx + pmat[j, 3] * dy + pmat[j, 4] * dz))
+                        pz = (pi_ * (pmat[i, 2] * dx + pmat[i, 4] * dy + pmat[i, 5] * dz)
+                              + pj * (pmat[j, 2] * dx + pmat[j, 4] * dy + pmat[j, 5] * dz))
+                        ax -= wv * px * inv_rhoi
+                        ay -= wv * py * inv_rhoi
+                        az -= wv * pz * inv_rhoi
+                    bxx, bxy, bxz, byy, byz, bzz = pair_matrix3(minv, i, j, ESDT)
+                    gx = wv * (bxx * dx + bxy * dy + bxz * dz)
+                    gy = wv * (bxy * dx + byy * dy + byz * dz)
+                    gz = wv * (bxz * dx + byz * dy + bzz * dz)
+                    wphi = (dx * gx + dy * gy + dz * gz) * inv_r2
+                    if DIFFUSION:
+                        psi = 2.0 * (rho[j] - rhoi) - (
+                            (gradrho[i, 0] + gradrho[j, 0]) * dx
+                            + (gradrho[i, 1] + gradrho[j, 1]) * dy
+                            + (gradrho[i, 2] + gradrho[j, 2]) * dz)
+                        phi += psi * wphi
+                    if VEL_DIFF and not (cls[i] == FREE or cls[j] == FREE):
+                        qx = 2.0 * (ujx - uix) - ((gradu[i, 0] + gradu[j, 0]) * dx
+                                                  + (gradu[i, 1] + gradu[j, 1]) * dy
+                                                  + (gradu[i, 2] + gradu[j, 2]) * dz)
+                        qy = 2.0 * (ujy - uiy) - ((gradu[i, 3] + gradu[j, 3]) * dx
+                                                  + (gradu[i, 4] + gradu[j, 4]) * dy
+                                                  + (gradu[i, 5] + gradu[j, 5]) * dz)
+                        qz = 2.0 * (ujz - uiz) - ((gradu[i, 6] + gradu[j, 6]) * dx
+                                                  + (gradu[i, 7] + gradu[j, 7]) * dy
+                                                  + (gradu[i, 8] + gradu[j, 8]) * dz)
+                        ax += ucoef * qx * wphi
+                        ay += ucoef * qy * wphi
+                        az += ucoef * qz * wphi
+                    if VISC_MC:
+                        pij = ((ujx - uix) * dx + (ujy - uiy) * dy + (ujz - uiz) * dz) * inv_r2
+                        ax += kmu_i * pij * gx
+                        ay += kmu_i * pij * gy
+                        az += kmu_i * pij * gz
+                    if VISC_LAP:
+                        lap_x += wv * (ujx - uix)
+                        lap_y += wv * (ujy - uiy)
+                        lap_z += wv * (ujz - uiz)
+                    if SHIFTING:
+                        djx = du[j, 0]
+                        djy = du[j, 1]
+                        djz = du[j, 2]
+                        if CONT or U_DIV_DU:
+                            div_du += wv * ((djx - dix) * ex + (djy - diy) * ey
+                                            + (djz - diz) * ez)
+                        dg_i = dix * gx + diy * gy + diz * gz
+                        dg_j = djx * gx + djy * gy + djz * gz
+                        if CONT:
+                            div_rdu += rho[j] * dg_j + SGN * rhoi * dg_i
+                        if MOM:
+                            ax += ujx * dg_j + SGN * uix * dg_i
+                            ay += ujy * dg_j + SGN * uiy * dg_i
+                            az += ujz * dg_j + SGN * uiz * dg_i
+                        if MASS_FLUX:
+                            if not ESDT:  # the flux needs the symmetric pair matrix
+                                bxx, bxy, bxz, byy, byz, bzz = pair_matrix3(minv, i, j, 1)
+                                gx = wv * (bxx * dx + bxy * dy + bxz * dz)
+                                gy = wv * (bxy * dx + byy * dy + byz * dz)
+                                gz = wv * (bxz * dx + byz * dy + bzz * dz)
+                            fij = (rho_src[j] * (djx * gx + djy * gy + djz * gz)
+                                   + rho_src[i] * (dix * gx + diy * gy + diz * gz))
+                            if vol_bound > 0.0:
+                                fij *= volume_limiter(fij, vol_i, vol_j * inv_v0,
+                                                      vol_bound)
+                            mflux += fij
+                    continue
                 r2 = dx * dx + dy * dy
                 r = math.sqrt(r2)
                 if r >= rad2 or r2 == 0.0:
                     continue
                 inv_r2 = 1.0 / r2
                 vol_j = mass[j] / rho[j]
-                wv = w_c2_r(r, h, inv_h) * vol_j
+                wv = w_r(r, h, inv_h) * vol_j
                 ujx = vel[j, 0]
                 ujy = vel[j, 1]
                 # divergences with A_i (Eq. 4 and text below Eq. 9)
@@ -640,17 +917,23 @@ def rates_loop(terms: RatesTerms):
                                                   vol_bound)
                         mflux += fij
             if VISC_LAP:
-                # 2d / tr(M_i) with d = 2 and tr = 2 mdiag
+                # 2d / tr(M_i) with tr = d mdiag: 2 / mdiag in 2-D and 3-D
                 ax += nu * 2.0 / mdiag[i] * lap_x
                 ay += nu * 2.0 / mdiag[i] * lap_y
+                if D3:
+                    az += nu * 2.0 / mdiag[i] * lap_z
             if SHIFTING and U_DIV_DU:
                 ax -= uix * div_du
                 ay -= uiy * div_du
+                if D3:
+                    az -= uiz * div_du
             if CONT:
                 drho_dt[i] = -rhoi * div_u - rhoi * div_du + div_rdu + dcoef * phi
             if MOM:
                 acc[i, 0] = ax
                 acc[i, 1] = ay
+                if D3:
+                    acc[i, 2] = az
             if MASS_FLUX:
                 dm_dt[i] = mass[i] / rhoi * mflux
 

@@ -140,17 +140,27 @@ def mirror_density_gradient(axis, gravity, rho0, c0, grad):
 
 
 def mirror_velocity_gradient(axis, no_slip, grad):
-    """Ghost velocity gradient G_g = S_u G S for rows (du/dx, du/dy, dv/dx, dv/dy).
+    """Ghost velocity gradient G_g = S_u G S for rows of du_a/dx_b at d a + b, d the
+    dimension (2-D: du/dx, du/dy, dv/dx, dv/dy; 3-D: nine entries).
 
-    With u_g(r) = S_u u(S r): free slip (S_u = S) flips the two mixed entries; no slip
-    (S_u = -I) flips the columns other than ``axis``.
+    With u_g(r) = S_u u(S r): free slip (S_u = S) flips the entries with exactly one index
+    along ``axis`` (in 2-D the two mixed ones); no slip (S_u = -I) flips the columns b
+    other than ``axis``.
     """
     out = grad.copy()
-    if no_slip:
-        other = 1 - axis
-        out[:, [other, 2 + other]] = -grad[:, [other, 2 + other]]
-    else:
-        out[:, [1, 2]] = -grad[:, [1, 2]]
+    d = 2 if grad.shape[1] == 4 else 3
+    if d == 2:  # the 2-D statements as they were written first
+        if no_slip:
+            other = 1 - axis
+            out[:, [other, 2 + other]] = -grad[:, [other, 2 + other]]
+        else:
+            out[:, [1, 2]] = -grad[:, [1, 2]]
+        return out
+    for a in range(d):
+        for b in range(d):
+            flip = b != axis if no_slip else (a == axis) != (b == axis)
+            if flip:
+                out[:, d * a + b] = -grad[:, d * a + b]
     return out
 
 
@@ -174,9 +184,14 @@ def ghost_key(ids, kinds, n_kinds=KINDS):
 
 
 def mirror_matrix(axis, m):
-    """Ghost symmetric matrix S M S for rows (xx, xy, yy): the off-diagonal changes sign."""
+    """Ghost symmetric matrix S M S for rows (xx, xy, yy) or in 3-D (xx, xy, xz, yy, yz,
+    zz): the off-diagonal entries with one index along ``axis`` change sign."""
     out = m.copy()
-    out[:, 1] = -m[:, 1]
+    if m.shape[1] == 3:
+        out[:, 1] = -m[:, 1]
+        return out
+    flips = {0: (1, 2), 1: (1, 4), 2: (2, 4)}[axis]  # xy, xz / xy, yz / xz, yz
+    out[:, flips] = -m[:, flips]
     return out
 
 

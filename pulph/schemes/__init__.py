@@ -56,11 +56,14 @@ class Choice:
                                                  _foreign(self.name)))
 
     def require_dim(self, dim: int) -> None:
-        """ConfigError unless the scheme has loops of dimension ``dim``."""
-        dims = scheme_class(self.name).dims
-        if dim not in dims:
+        """ConfigError unless the scheme has loops of dimension ``dim`` for its options."""
+        cls = scheme_class(self.name)
+        if dim not in cls.dims:
             raise ConfigError(f"scheme {self.name} has no {dim}-D loops (it has "
-                              + ", ".join(f"{d}-D" for d in dims) + ")")
+                              + ", ".join(f"{d}-D" for d in cls.dims) + ")")
+        why = cls.option_refusal(self.options, dim)
+        if why:
+            raise ConfigError(f"scheme {self.name}: {why}")
 
     def build(self, scene: Scene) -> Scheme:
         self.require_dim(scene.dim)

@@ -93,6 +93,11 @@ class Scheme:
     # the dimensions whose loops the scheme has (a scheme refuses a scene of another)
     dims: ClassVar[tuple] = (2,)
 
+    @classmethod
+    def option_refusal(cls, options, dim: int) -> str | None:
+        """Why ``options`` have no loops in ``dim`` dimensions (one line), or None."""
+        return None
+
     # ------------------------------------------------------------- declarations
     def fields(self) -> list[Field]:
         """The extra per-row arrays the scheme's loops read or write."""

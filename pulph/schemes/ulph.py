@@ -83,6 +83,7 @@ class UlphEsdt(Scheme):
     Options = UlphOptions
     esdt = True
     tuned_h_dx = 1.35  # the smoothing length the defaults were measured at
+    dims = (2, 3)
 
     def cautions(self):
         if abs(self.options.h_dx - self.tuned_h_dx) < 1e-9:
@@ -95,21 +96,34 @@ class UlphEsdt(Scheme):
                 "h = 1.6dx and 2dx the standing wave's Em error was 20 to 140 times larger "
                 "(docs/method.md, error against cost)" + verlet]
 
+    @classmethod
+    def option_refusal(cls, options, dim):
+        if dim == 3 and options.m_iso > 0 and options.m_iso_ref != "iso":
+            return ("m_iso_ref=smooth has 2-D loops only; in 3-D the blend moves A toward "
+                    "(3/tr M) I (m_iso_ref=iso)")
+        return None
+
     def __init__(self, options, scene):
         super().__init__(options, scene)
         o, s = options, scene
+        dim = s.dim
+        # a full support's second moment along any direction, int W r_a^2 dV: the unit
+        # of M's bounds and floor (docs/method.md §2.2, §9) [m^2]
+        self.m_ref = (5.0 / 18.0 if dim == 2 else 4.0 / 15.0) * s.h ** 2
         self.evolves_mass = o.mass_flux and o.shifting
         self.chi_tab = ulph.chi_table(s.h, s.dx, o.shift_r, o.shift_n)
         self.smooth_ref = o.m_iso > 0 and o.m_iso_ref != "iso"
         # the detection's sums in the moments' pass over the pairs, unless M' needs the
         # classes that the detection leads to
-        self.fused_detect = s.free_surface and not o.m_prime
+        # (in 2-D: the fused pass is written for the 2-D test)
+        self.fused_detect = s.free_surface and not o.m_prime and dim == 2
         self.moments_loop = ulph.moments_loop(
             ulph.MomentTerms(o.m_prime, o.m_iso > 0 and not self.smooth_ref,
-                             self.fused_detect))
+                             self.fused_detect, dim))
+        self.esdt_rows_loop = ulph.esdt_rows_loop(dim)
         self.pterms = ulph.PrepareTerms(esdt=self.esdt, gradrho=o.delta > 0,
                                         gradu=o.delta_u > 0, shifting=o.shifting,
-                                        vicinity_chi=o.vicinity_shift == "chi")
+                                        vicinity_chi=o.vicinity_shift == "chi", dim=dim)
         # a Stormer-Verlet evaluation's half (schemes.base.PARTS): the kick reads no
         # density gradient, the drift no velocity gradient
         self.part_pterms = {
@@ -124,27 +138,31 @@ class UlphEsdt(Scheme):
                                       sum_form=o.shift_flux == "sum", diag_div=o.diag_div,
                                       esdt=self.esdt, velocity_diffusion=o.delta_u > 0,
                                       mass_flux=self.evolves_mass,
-                                      grad_full=o.m_iso > 0 and not o.m_iso_grad)
+                                      grad_full=o.m_iso > 0 and not o.m_iso_grad, dim=dim)
         self.part_rterms = {p: self.rterms._replace(part=p) for p in PARTS}
         self.rates_loops = {p: ulph.rates_loop(t) for p, t in self.part_rterms.items()}
         self.rates_loop = self.rates_loops["all"]
         self.coefs = ulph.RatesCoefs(float(s.c0), float(s.rho0), float(o.delta),
                                      float(self.mu), float(o.delta_u), float(o.mass_bound),
-                                     float(s.dx) ** 2)
+                                     float(s.dx) ** dim)
         self._no_dmass = np.zeros(1)  # placeholders the variant does not touch
-        self._no_gradu = np.zeros((1, 4))
+        self._no_gradu = np.zeros((1, dim * dim))
 
     def fields(self):
+        dim = self.scene.dim
+        # symmetric matrices by their (xx, xy, yy) or (xx, xy, xz, yy, yz, zz) entries
+        sym, which = (3, "xx, xy, yy") if dim == 2 else (6, "xx, xy, xz, yy, yz, zz")
         out = [*super().fields(),
-               Field("minv", (3,), doc="operator matrix A (xx, xy, yy) [1/m^2]"),
-               Field("minv_full", (3,), doc="full M^-1 (xx, xy, yy) [1/m^2]"),
+               Field("minv", (sym,), doc=f"operator matrix A ({which}) [1/m^2]"),
+               Field("minv_full", (sym,), doc=f"full M^-1 ({which}) [1/m^2]"),
                Field("mdiag", fill=1.0, doc="mean diagonal of M [m^2]"),
-               Field("gradrho", (2,), doc="<grad rho> [kg/m^4]"),
-               Field("du", (2,), doc="shifting velocity [m/s]"),
+               Field("gradrho", ("dim",), doc="<grad rho> [kg/m^4]"),
+               Field("du", ("dim",), doc="shifting velocity [m/s]"),
                Field("esdt_row", (), np.int8, 0 if self.scene.free_surface else 1,
                      doc="1 where the ESDT branch of Eq. 6 applies")]
         if self.options.delta_u > 0:
-            out.append(Field("gradu", (4,), doc="<grad u> (du/dx, du/dy, dv/dx, dv/dy) [1/s]"))
+            out.append(Field("gradu", (dim * dim,),
+                             doc="<grad u>, du_a/dx_b at dim a + b [1/s]"))
         if self.evolves_mass:
             out.append(Field("rho_src", fill=1.0, doc="density of the row's particle"))
         return out
@@ -221,7 +239,7 @@ class UlphEsdt(Scheme):
     # ------------------------------------------------------------------ loops
     def _esdt_rows(self, nb):
         loc = nb.loc
-        ulph.esdt_rows(nb.pairs, loc.pos, loc.cls, loc.esdt_row)
+        self.esdt_rows_loop(nb.pairs, loc.pos, loc.cls, loc.esdt_row)
 
     def _source_density(self, nb):
         """rho_src: rho on owned and halo rows, on a ghost its source's rho (without the
@@ -240,7 +258,7 @@ class UlphEsdt(Scheme):
 
     def _moments(self, nb):
         loc = nb.loc
-        self.moments_loop(nb.pairs, loc.particles(), loc.cls, 5.0 / 18.0 * self.scene.h ** 2,
+        self.moments_loop(nb.pairs, loc.particles(), loc.cls, self.m_ref,
                           float(self.options.m_iso), float(self.options.m_eig_min),
                           float(self.options.m_tr_min),
                           self._matrices(loc),
@@ -249,7 +267,7 @@ class UlphEsdt(Scheme):
 
     def _smooth_blend(self, nb):
         loc = nb.loc
-        floor = ulph.M_FLOOR * 5.0 / 18.0 * self.scene.h ** 2
+        floor = ulph.M_FLOOR * 5.0 / 18.0 * self.scene.h ** 2  # smooth: 2-D only
         ulph.smooth_blend(nb.pairs, loc.particles(), float(self.options.m_iso), floor,
                           self._matrices(loc))
 
@@ -268,7 +286,8 @@ class UlphEsdt(Scheme):
         loc, n = nb.loc, nb.loc.n_own
         # what a part leaves out stays NaN (never read: schemes.base.Scheme.rates)
         self.drho = np.empty(n) if part != "momentum" else np.full(n, np.nan)
-        self.acc = np.empty((n, 2)) if part != "continuity" else np.full((n, 2), np.nan)
+        d = self.scene.dim
+        self.acc = np.empty((n, d)) if part != "continuity" else np.full((n, d), np.nan)
         self.dmass = np.zeros(n) if self.evolves_mass else self._no_dmass
         rho_src = loc.rho_src if self.evolves_mass else loc.rho
         f = ulph.RatesIn(loc.du, loc.gradrho, self._gradu(loc), loc.cls, rho_src)

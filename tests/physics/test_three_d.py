@@ -5,6 +5,7 @@ velocity), the consistency the 3-D loops owe the 2-D ones."""
 import math
 
 import numpy as np
+import pytest
 from mpi4py import MPI
 
 from pulph.case import build_case
@@ -13,11 +14,16 @@ from pulph.simulation import Simulation
 RHO0, G, H = 1000.0, 9.81, 1.0
 
 
-def test_three_dimensional_tank_stays_hydrostatic():
-    """delta-plus-SPH, H/10, breadth H/2, to t sqrt(g/H) = 10: below the surface layer
-    |p - rho0 g (H - y)| <= 2 % of rho0 g H, E_k / (rho0 g H^2 V) < 1e-4, as the 2-D tank
-    (tests/physics/test_hydrostatic.py), and no particle leaves the box."""
-    case = build_case("hydrostatic_tank_3d", ["dx=0.1", "tg=10"])
+SCHEMES = {"delta-plus-sph": ["scheme=delta-plus-sph"],
+           "ulph-esdt": ["scheme=ulph-esdt", "h_dx=1.35"]}
+
+
+@pytest.mark.parametrize("scheme", sorted(SCHEMES))
+def test_three_dimensional_tank_stays_hydrostatic(scheme):
+    """Each scheme at its defaults, H/10, breadth H/2, to t sqrt(g/H) = 10: below the
+    surface layer |p - rho0 g (H - y)| <= 2 % of rho0 g H, E_k / (rho0 g H^2 V) < 1e-4, as
+    the 2-D tank (tests/physics/test_hydrostatic.py), and no particle leaves the box."""
+    case = build_case("hydrostatic_tank_3d", ["dx=0.1", "tg=10", *SCHEMES[scheme]])
     sim = Simulation(case, MPI.COMM_SELF, None)
     assert sim.dim == 3 and len(sim.walls) == 5 and sim.has_free_surface
     sim.run()
@@ -32,15 +38,16 @@ def test_three_dimensional_tank_stays_hydrostatic():
     assert np.all(sim.pos > 0) and np.all(sim.pos < [2 * H, H, 0.5 * H])
 
 
-def test_extruded_standing_wave_stays_z_invariant():
+@pytest.mark.parametrize("scheme", sorted(SCHEMES))
+def test_extruded_standing_wave_stays_z_invariant(scheme):
     """H/10, six layers, 40 steps (half a period), without the shifting: every particle's
     x, y, u, v and rho equal those of the particles of the other layers with the same 2-D
     lattice point to 1e-9 of each field's scale, and w is below 1e-9 of the peak speed.
     (With the shifting, w reaches 1e-4 of it: a vicinity row with a full support has a
     normal made of round-off, and the projection of its shift on that normal's tangent
     plane has a z part; docs/results.md, three dimensions.)"""
-    case = build_case("standing_wave_3d", ["dx=0.1", "layers=6", "re=2500"],
-                      ["shifting=false"])
+    case = build_case("standing_wave_3d", ["dx=0.1", "layers=6", "re=2500",
+                                           *SCHEMES[scheme]], ["shifting=false"])
     sim = Simulation(case, MPI.COMM_SELF, None)
     nz = case.lattice_shape()[2]
     assert nz == 6 and sim.dim == 3

@@ -42,8 +42,9 @@ def test_three_dimensional_lattice_is_the_two_dimensional_one_in_layers():
 
 
 def test_three_dimensional_inputs_are_refused_where_they_are_not_built():
-    with pytest.raises(ConfigError, match="scheme ulph-esdt has no 3-D loops"):
-        build_case("standing_wave_3d", ["scheme=ulph-esdt", "h_dx=1.35"])
+    with pytest.raises(ConfigError, match="m_iso_ref=smooth has 2-D loops only"):
+        build_case("standing_wave_3d", ["scheme=ulph-esdt", "h_dx=1.35"],
+                   ["m_iso_ref=smooth"])
     case = build_case("standing_wave_3d", ["dx=0.1"])
     with pytest.raises(ConfigError, match="gravity=.* must have 3 components"):
         dataclasses.replace(case, gravity=(0.0, -9.81)).validate()

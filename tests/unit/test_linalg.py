@@ -3,7 +3,12 @@
 import numpy as np
 import pytest
 
-from pulph.physics.linalg import sym3_det, sym3_inverse, sym3_min_eig
+from pulph.physics.linalg import (
+    sym3_clamp_eigenvalues,
+    sym3_det,
+    sym3_inverse,
+    sym3_min_eig,
+)
 
 
 def six(a):
@@ -38,3 +43,27 @@ def test_diagonal_repeated_and_singular_cases():
     a = np.outer([1.0, 2.0, 0.0], [1.0, 2.0, 0.0])
     inv = sym3_inverse(*six(a), 0.1)
     assert inv == pytest.approx((1.0, 0.0, 0.0, 0.25, 0.0, 10.0))
+
+
+def clamped(a, lam_min):
+    w, v = np.linalg.eigh(a)
+    return v @ np.diag(np.maximum(w, lam_min)) @ v.T
+
+
+@pytest.mark.parametrize("spread", ["distinct", "pair", "all"])
+def test_eigenvalue_clamp_matches_numpy(spread):
+    """Every eigenvalue below the bound raised to it, the eigenvectors kept; with two or
+    three eigenvalues alike (a film's or a full support's M), where the closed form's
+    eigenvectors would be unstable, too."""
+    rng = np.random.default_rng(11)
+    for _ in range(300):
+        rot = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+        lam = {"distinct": rng.uniform(0.01, 2.0, 3),
+               "pair": np.array([0.02, 1.0, 1.0 + 1e-9 * rng.normal()]),
+               "all": np.full(3, 0.2) + 1e-12 * rng.normal(size=3)}[spread]
+        a = rot @ np.diag(lam) @ rot.T
+        a = (a + a.T) / 2
+        got = full(sym3_clamp_eigenvalues(*six(a), 0.3))
+        assert np.allclose(got, clamped(a, 0.3), rtol=0, atol=1e-12)
+    a = np.diag([0.5, 0.4, 0.9])  # nothing below the bound: returned as it is
+    assert sym3_clamp_eigenvalues(*six(a), 0.3) == six(a)

@@ -36,6 +36,26 @@ def test_a_particle_through_a_wall_stops_the_run_naming_it():
         sim._check(before)
 
 
+def test_a_crossing_in_3d_names_the_side_and_all_three_coordinates():
+    import pytest
+    from mpi4py import MPI
+
+    from pulph.case import build_case
+    from pulph.simulation import Simulation, Unstable
+
+    sim = Simulation(build_case("hydrostatic_tank_3d", ["dx=0.1", "tg=1"]), MPI.COMM_SELF,
+                     None)
+    sim.step()
+    back = int(np.argmax(sim.pos[:, 2]))
+    before = sim.pos.copy()
+    sim.pos[back, 2] = 0.5 + 1e-4  # beyond the back wall (breadth 0.5 m)
+    before[back, 2] = 0.5 - 1e-4
+    with pytest.raises(Unstable, match=rf"particle id {sim.ids[back]} crossed the back wall "
+                                       r"in step 1 .* to \(.*, .*, 0\.5001\) m at "
+                                       r"\(.*, .*, .*\) m/s"):
+        sim._check(before)
+
+
 def test_the_wall_spring_acts_only_inside_its_range_and_is_conservative():
     from pulph.physics.groups import Pairs
     from pulph.physics.wallforce import spring_omega2, spring_range, wall_repulsion
