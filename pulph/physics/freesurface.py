@@ -222,18 +222,24 @@ def detect_loop(dim: int):
 
 
 @functools.cache
-def classify_loop(dim: int):
-    """The classes compiled for dimension ``dim`` (2 or 3)."""
+def classify_loop(dim: int, surface_normals: bool = False):
+    """The classes compiled for dimension ``dim`` (2 or 3); with ``surface_normals`` a
+    VICINITY row also takes the normal of its nearest FREE neighbour."""
     D3 = dim == 3
+    NORMALS = bool(surface_normals)
 
     @loop
-    def classify(pairs, pos, is_free, cls, dist_free):
+    def classify(pairs, pos, is_free, cls, dist_free, normal):
         """Classes INNER / VICINITY / FREE and l_i for the owned rows (docs/method.md
         §4.2).
 
         pairs : groups.Pairs; pos : float64[n, dim] [m]; ``is_free`` int8[n] must be valid
         on every row (owned, halo and ghost).
         cls : int8[n] out; dist_free : float64[n] out, l_i [m] (inf if no FREE within 2h).
+        normal : float64[n, dim]; with ``surface_normals`` valid on every row, and a
+        VICINITY row's is replaced by its nearest FREE neighbour's (the first in key
+        order among equally near ones). A FREE row's normal is only read, so the rows
+        can be done in any order. Not touched without.
         """
         start, index, h = pairs.start, pairs.index, pairs.h
         rad2 = 2.0 * h
@@ -243,6 +249,7 @@ def classify_loop(dim: int):
                 dist_free[i] = 0.0
                 continue
             best = np.inf
+            nearest = -1
             for k in range(start[i], start[i + 1]):
                 j = index[k]
                 if is_free[j]:
@@ -254,9 +261,14 @@ def classify_loop(dim: int):
                         r2 += dz * dz
                     r = math.sqrt(r2)
                     if r < rad2:
+                        if NORMALS and r < best:
+                            nearest = j
                         best = min(best, r)
             dist_free[i] = best
             cls[i] = VICINITY if best < np.inf else INNER
+            if NORMALS and nearest >= 0:
+                for a in range(normal.shape[1]):
+                    normal[i, a] = normal[nearest, a]
 
     return classify
 

@@ -322,13 +322,19 @@ def pair_matrix(minv, i, j, esdt):
 
 
 @kernel
+def sym3_row(m, i):
+    """Row i of a 3-D symmetric-matrix array: (xx, xy, xz, yy, yz, zz)."""
+    return m[i, 0], m[i, 1], m[i, 2], m[i, 3], m[i, 4], m[i, 5]
+
+
+@kernel
 def pair_matrix3(minv, i, j, esdt):
     """pair_matrix in 3-D: (xx, xy, xz, yy, yz, zz)."""
     if esdt:
         return (0.5 * (minv[i, 0] + minv[j, 0]), 0.5 * (minv[i, 1] + minv[j, 1]),
                 0.5 * (minv[i, 2] + minv[j, 2]), 0.5 * (minv[i, 3] + minv[j, 3]),
                 0.5 * (minv[i, 4] + minv[j, 4]), 0.5 * (minv[i, 5] + minv[j, 5]))
-    return minv[i, 0], minv[i, 1], minv[i, 2], minv[i, 3], minv[i, 4], minv[i, 5]
+    return sym3_row(minv, i)
 
 
 @functools.cache
@@ -445,18 +451,8 @@ def prepare_loop(terms: PrepareTerms):
         inv_h = 1.0 / h
         for i in prange(pairs.n_own):
             if D3:  # (xx, xy, xz, yy, yz, zz)
-                axx = minv[i, 0]
-                axy = minv[i, 1]
-                axz = minv[i, 2]
-                ayy = minv[i, 3]
-                ayz = minv[i, 4]
-                azz = minv[i, 5]
-                fxx = minv_full[i, 0]
-                fxy = minv_full[i, 1]
-                fxz = minv_full[i, 2]
-                fyy = minv_full[i, 3]
-                fyz = minv_full[i, 4]
-                fzz = minv_full[i, 5]
+                axx, axy, axz, ayy, ayz, azz = sym3_row(minv, i)
+                fxx, fxy, fxz, fyy, fyz, fzz = sym3_row(minv_full, i)
             else:
                 axx = minv[i, 0]
                 axy = minv[i, 1]
@@ -733,12 +729,7 @@ def rates_loop(terms: RatesTerms):
                 dyy = dxx
                 dzz = dxx
             elif D3:
-                dxx = minv[i, 0]
-                dxy = minv[i, 1]
-                dxz = minv[i, 2]
-                dyy = minv[i, 3]
-                dyz = minv[i, 4]
-                dzz = minv[i, 5]
+                dxx, dxy, dxz, dyy, dyz, dzz = sym3_row(minv, i)
             else:
                 dxx = minv[i, 0]
                 dxy = minv[i, 1]

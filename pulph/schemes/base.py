@@ -113,9 +113,21 @@ class Scheme:
         """Free-surface detection and classes, once per step (docs/method.md §4)."""
         if not self.scene.free_surface:
             return []
+        if self.surface_normals():
+            return [Loop("detect", "free-surface detection", self._detect),
+                    Exchange((("is_free", "copy"), ("normal", "vector")),
+                             "the classes read the neighbours' flags, the vicinity rows "
+                             "the free-surface rows' normals"),
+                    Loop("classify", "classes inner / vicinity / free, vicinity normals "
+                         "from the nearest free-surface particle", self._classify)]
         return [Loop("detect", "free-surface detection", self._detect),
                 Exchange((("is_free", "copy"),), "the classes read the neighbours' flags"),
                 Loop("classify", "classes inner / vicinity / free", self._classify)]
+
+    def surface_normals(self) -> bool:
+        """Whether a vicinity row takes the normal of its nearest free-surface particle
+        (option ``vicinity_normal=surface``, docs/method.md §3.4) instead of its own."""
+        return getattr(self.options, "vicinity_normal", "own") == "surface"
 
     def step_plan(self) -> list:
         """Loops and exchanges once per step (at the first stage), after the classes."""
@@ -223,8 +235,8 @@ class Scheme:
 
     def _classify(self, nb):
         loc = nb.loc
-        freesurface.classify_loop(self.scene.dim)(nb.pairs, loc.pos, loc.is_free, loc.cls,
-                                                  loc.dist_free)
+        freesurface.classify_loop(self.scene.dim, self.surface_normals())(
+            nb.pairs, loc.pos, loc.is_free, loc.cls, loc.dist_free, loc.normal)
 
     # ------------------------------------------------------------------ warm-up
     def warm_up(self) -> None:

@@ -21,6 +21,10 @@ class DeltaPlusOptions(Common):
     shift_n: float = param(4.0, "-", "anti-clumping exponent n", lo=0.0, hi=10.0)
     shift_cap: float = param(0.5, "-", "limit |du| to shift_cap * U_max; 0 = no limit",
                              lo=0.0, hi=100.0)
+    vicinity_normal: str = param("own", "", "the normal n of a vicinity row's shift "
+                                 "projection (I - n n): its own estimate, or that of its "
+                                 "nearest free-surface particle (docs/method.md §3.4)",
+                                 choices=("own", "surface"))
 
 
 class DeltaPlusSPH(Scheme):

@@ -38,16 +38,24 @@ def test_three_dimensional_tank_stays_hydrostatic(scheme):
     assert np.all(sim.pos > 0) and np.all(sim.pos < [2 * H, H, 0.5 * H])
 
 
-@pytest.mark.parametrize("scheme", sorted(SCHEMES))
-def test_extruded_standing_wave_stays_z_invariant(scheme):
-    """H/10, six layers, 40 steps (half a period), without the shifting: every particle's
-    x, y, u, v and rho equal those of the particles of the other layers with the same 2-D
-    lattice point to 1e-9 of each field's scale, and w is below 1e-9 of the peak speed.
-    (With the shifting, w reaches 1e-4 of it: a vicinity row with a full support has a
-    normal made of round-off, and the projection of its shift on that normal's tangent
-    plane has a z part; docs/results.md, three dimensions.)"""
-    case = build_case("standing_wave_3d", ["dx=0.1", "layers=6", "re=2500",
-                                           *SCHEMES[scheme]], ["shifting=false"])
+Z_RUNS = {"delta-plus-sph": (SCHEMES["delta-plus-sph"], ["shifting=false"]),
+          "ulph-esdt": (SCHEMES["ulph-esdt"], ["shifting=false"]),
+          "delta-plus-sph, surface normals": (SCHEMES["delta-plus-sph"],
+                                              ["vicinity_normal=surface"])}
+
+
+@pytest.mark.parametrize("run", sorted(Z_RUNS))
+def test_extruded_standing_wave_stays_z_invariant(run):
+    """H/10, six layers, 40 steps (half a period), without the shifting, or for δ⁺-SPH
+    with it and the vicinity rows' normals from the surface: every particle's x, y, u, v
+    and rho equal those of the particles of the other layers with the same 2-D lattice
+    point to 1e-9 of each field's scale, and w is below 1e-9 of the peak speed. (With
+    δ⁺-SPH's own vicinity normals w reaches 1e-4 of it: a vicinity row with a full
+    support has a normal made of round-off, and the projection of its shift on that
+    normal's tangent plane has a z part; docs/results.md, three dimensions.)"""
+    sets, options = Z_RUNS[run]
+    case = build_case("standing_wave_3d", ["dx=0.1", "layers=6", "re=2500", *sets],
+                      options)
     sim = Simulation(case, MPI.COMM_SELF, None)
     nz = case.lattice_shape()[2]
     assert nz == 6 and sim.dim == 3

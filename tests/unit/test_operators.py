@@ -59,13 +59,34 @@ def test_flat_surface_classes(h):
     assert np.all(free[inner & (pos[:, 1] < 0)] == 0)
     cls = np.zeros(len(pos), np.int8)
     dist = np.zeros(len(pos))
-    freesurface.classify(pairs_of(len(pos), start, index, h), pos, free, cls, dist)
+    freesurface.classify(pairs_of(len(pos), start, index, h), pos, free, cls, dist,
+                         np.zeros((len(pos), 2)))
     depth = -pos[:, 1]
     assert np.all(cls[inner & (depth == 0)] == freesurface.FREE)
     assert np.all(cls[inner & (depth > 0) & (depth < 2 * h)] == freesurface.VICINITY)
     assert np.all(cls[inner & (depth >= 2 * h)] == freesurface.INNER)
     assert np.allclose(dist[inner & (depth > 0) & (depth < 2 * h)],
                        depth[inner & (depth > 0) & (depth < 2 * h)])
+
+
+@pytest.mark.parametrize("h", [1.35, 2.0])
+def test_vicinity_rows_can_take_the_surface_normal(h):
+    """With surface_normals a vicinity row's normal is its nearest free-surface row's: on a
+    flat surface (0, 1) to round-off. Its own estimate -B^-1 sum grad W V, where its
+    support is full, is a unit vector in a direction of round-off (docs/method.md §3.4)."""
+    pos = half_space_lattice(h, rows=14, cols=15)
+    inner = (np.abs(pos[:, 0]) <= 3) & (pos[:, 1] > -9)
+    _, normal, free, start, index = _detect(pos, h)
+    own = normal.copy()
+    cls = np.zeros(len(pos), np.int8)
+    dist = np.zeros(len(pos))
+    freesurface.classify_loop(2, True)(pairs_of(len(pos), start, index, h), pos, free, cls,
+                                       dist, normal)
+    near = inner & (cls == freesurface.VICINITY)
+    assert near.sum() > 0
+    assert np.allclose(normal[near], [0.0, 1.0], atol=1e-12)
+    rest = cls != freesurface.VICINITY
+    assert np.array_equal(normal[rest], own[rest])
 
 
 def test_disc_boundary_is_free_surface():
@@ -185,7 +206,7 @@ def _detect3(pos, h):
     pairs = pairs_of(n, start, index, h)
     freesurface.detect_loop(3)(pairs, particles_of(pos, None, rho, mass), lam, normal, free)
     cls, dist = np.zeros(n, np.int8), np.zeros(n)
-    freesurface.classify_loop(3)(pairs, pos, free, cls, dist)
+    freesurface.classify_loop(3)(pairs, pos, free, cls, dist, np.zeros((len(pos), 3)))
     return lam, normal, free, cls, dist
 
 
