@@ -56,6 +56,13 @@ from pulph.physics.linalg import sym3_clamp_eigenvalues, sym3_inverse
 M_FLOOR = 1e-3  # splashed-particle guard: diagonal entries >= M_FLOOR * M_ref
 
 
+def full_support_moment(h, dim):
+    """m_ref = int W r_x^2 dV [m^2], a full support's second moment along any direction:
+    (5/18) h^2 in 2-D, (4/15) h^2 in 3-D (Wendland C2; docs/method.md §2.2, §9), the unit
+    of M's bounds and floor."""
+    return (5.0 / 18.0 if dim == 2 else 4.0 / 15.0) * h ** 2
+
+
 @kernel
 def inverse_sym2(axx, axy, ayy, floor):
     """Inverse of a symmetric 2x2 matrix; falls back to the clipped diagonal if singular."""

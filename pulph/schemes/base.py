@@ -113,16 +113,16 @@ class Scheme:
         """Free-surface detection and classes, once per step (docs/method.md §4)."""
         if not self.scene.free_surface:
             return []
-        if self.surface_normals():
-            return [Loop("detect", "free-surface detection", self._detect),
-                    Exchange((("is_free", "copy"), ("normal", "vector")),
-                             "the classes read the neighbours' flags, the vicinity rows "
-                             "the free-surface rows' normals"),
-                    Loop("classify", "classes inner / vicinity / free, vicinity normals "
-                         "from the nearest free-surface particle", self._classify)]
+        normals = self.surface_normals()  # the vicinity rows read the surface's normals
+        flags = (("is_free", "copy"), ("normal", "vector")) if normals else (
+            ("is_free", "copy"),)
         return [Loop("detect", "free-surface detection", self._detect),
-                Exchange((("is_free", "copy"),), "the classes read the neighbours' flags"),
-                Loop("classify", "classes inner / vicinity / free", self._classify)]
+                Exchange(flags, "the classes read the neighbours' flags"
+                         + (", the vicinity rows the free-surface rows' normals"
+                            if normals else "")),
+                Loop("classify", "classes inner / vicinity / free"
+                     + (", vicinity normals from the nearest free-surface particle"
+                        if normals else ""), self._classify)]
 
     def surface_normals(self) -> bool:
         """Whether a vicinity row takes the normal of its nearest free-surface particle

@@ -107,9 +107,7 @@ class UlphEsdt(Scheme):
         super().__init__(options, scene)
         o, s = options, scene
         dim = s.dim
-        # a full support's second moment along any direction, int W r_a^2 dV: the unit
-        # of M's bounds and floor (docs/method.md §2.2, §9) [m^2]
-        self.m_ref = (5.0 / 18.0 if dim == 2 else 4.0 / 15.0) * s.h ** 2
+        self.m_ref = ulph.full_support_moment(s.h, dim)  # the unit of M's bounds [m^2]
         self.evolves_mass = o.mass_flux and o.shifting
         self.chi_tab = ulph.chi_table(s.h, s.dx, o.shift_r, o.shift_n)
         self.smooth_ref = o.m_iso > 0 and o.m_iso_ref != "iso"
